@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.18)
+project(liftoff VERSION 0.1.0 DESCRIPTION "Hybrid dynamics of a simple jumping robot" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LIFTOFF_BUILD_TESTS "Build the Catch2 test suite" ${PROJECT_IS_TOP_LEVEL})
+option(LIFTOFF_BUILD_BENCH "Build the benchmark binary" ${PROJECT_IS_TOP_LEVEL})
+option(LIFTOFF_BUILD_PYTHON "Build the pybind11 extension module" OFF)
+
+find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS cvode nvecserial)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+add_library(liftoff_core
+  src/actuation.cpp
+  src/check.cpp
+  src/cvode_solver.cpp
+  src/recorder.cpp
+  src/result.cpp
+  src/robot.cpp
+  src/simulate.cpp
+)
+add_library(liftoff::core ALIAS liftoff_core)
+set_target_properties(liftoff_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)
+target_compile_features(liftoff_core PUBLIC cxx_std_17)
+target_include_directories(liftoff_core
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# SUNDIALS and Eigen are implementation details: nothing public includes them.
+target_link_libraries(liftoff_core
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial Eigen3::Eigen
+  PUBLIC Threads::Threads)
+target_compile_options(liftoff_core PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+if(LIFTOFF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LIFTOFF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(LIFTOFF_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# An installable package: find_package(liftoff) gives liftoff::core.
+if(NOT SKBUILD)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS liftoff_core EXPORT liftoffTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/liftoff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT liftoffTargets NAMESPACE liftoff:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/liftoff)
+  configure_package_config_file(cmake/liftoffConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/liftoffConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/liftoff)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/liftoffConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/liftoffConfig.cmake ${PROJECT_BINARY_DIR}/liftoffConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/liftoff)
+endif()

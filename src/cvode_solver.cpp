@@ -1,0 +1,278 @@
+#include "cvode_solver.hpp"
+
+#include <cvode/cvode_ls.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "recorder.hpp"
+
+namespace liftoff::detail {
+
+namespace {
+constexpr double kInactive = 1.0;  // value of a root slot that cannot fire in this phase
+}
+
+CvodeSolver::CvodeSolver(const SolverOptions& options) : options_(options) {
+  using namespace sundials;
+  ctx_ = make_context();
+  y_.reset(check_created(N_VNew_Serial(2, ctx_.get()), "N_VNew_Serial"));
+  dky_.reset(check_created(N_VNew_Serial(2, ctx_.get()), "N_VNew_Serial"));
+  N_VConst(0.0, y_.get());
+  const bool adams = options.scheme == CvodeScheme::adams_fixed_point;
+  mem_.reset(check_created(CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx_.get()), "CVodeCreate"));
+  void* mem = mem_.get();
+  check(CVodeInit(mem, rhs, 0.0, y_.get()), "CVodeInit");
+  check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+#if SUNDIALS_VERSION_MAJOR < 7
+  check(CVodeSetErrHandlerFn(mem, on_error, this), "CVodeSetErrHandlerFn");
+#endif
+  check(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
+  check(CVodeRootInit(mem, kRoots, roots), "CVodeRootInit");
+  check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+  check(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
+  if (adams) {
+    // Two non-stiff states: fixed-point iteration needs no Jacobian and no linear solve.
+    nls_.reset(check_created(SUNNonlinSol_FixedPoint(y_.get(), 0, ctx_.get()), "SUNNonlinSol_FixedPoint"));
+    check(CVodeSetNonlinearSolver(mem, nls_.get()), "CVodeSetNonlinearSolver");
+  } else {
+    jac_.reset(check_created(SUNDenseMatrix(2, 2, ctx_.get()), "SUNDenseMatrix"));
+    ls_.reset(check_created(SUNLinSol_Dense(y_.get(), jac_.get(), ctx_.get()), "SUNLinSol_Dense"));
+    check(CVodeSetLinearSolver(mem, ls_.get(), jac_.get()), "CVodeSetLinearSolver");
+    check(CVodeSetJacFn(mem, jacobian), "CVodeSetJacFn");
+  }
+}
+
+int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept {
+  const auto& s = *static_cast<CvodeSolver*>(self);
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  sunrealtype* dv = N_VGetArrayPointer(ydot);
+  dv[0] = yv[1];
+  dv[1] = s.model_->accel(t, yv[0], yv[1], s.phase_);
+  // A non-finite derivative is recoverable: CVODE retries with a smaller step.
+  return std::isfinite(dv[0]) && std::isfinite(dv[1]) ? 0 : 1;
+}
+
+int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) noexcept {
+  const auto& s = *static_cast<CvodeSolver*>(self);
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  const double x = yv[0], v = yv[1];
+  const Phase p = s.phase_;
+  g[kContact] = x;
+  g[kVelocity] = v;
+  g[kPower] = p.running ? s.model_->p_def_rate(t, x, v, p) : kInactive;
+  g[kEnergy] = p.ground && !p.running ? s.model_->energy(x, v) : kInactive;
+  // A NaN guard could make the root search loop forever: fail the step instead.
+  for (int i = 0; i < kRoots; ++i)
+    if (!std::isfinite(g[i])) return -1;
+  return 0;
+}
+
+int CvodeSolver::jacobian(sunrealtype, N_Vector, N_Vector, SUNMatrix J, void* self, N_Vector, N_Vector,
+                          N_Vector) noexcept {
+  const auto& s = *static_cast<CvodeSolver*>(self);
+  const double ground = s.phase_.ground ? 1.0 : 0.0;
+  SM_ELEMENT_D(J, 0, 0) = 0.0;
+  SM_ELEMENT_D(J, 0, 1) = 1.0;
+  SM_ELEMENT_D(J, 1, 0) = -ground * s.model_->k_m;
+  SM_ELEMENT_D(J, 1, 1) = -ground * s.model_->c_m;
+  return 0;
+}
+
+void CvodeSolver::on_error(int, const char*, const char* function, char* msg, void* self) noexcept {
+  // Keep the message for the result's status instead of printing it from inside a sweep.
+  try {
+    auto& s = *static_cast<CvodeSolver*>(self);
+    s.error_ = std::string(function) + ": " + msg;
+  } catch (...) {
+  }
+}
+
+State CvodeSolver::current() const {
+  const sunrealtype* yv = N_VGetArrayPointer(y_.get());
+  return State{yv[0], yv[1]};
+}
+
+State CvodeSolver::interpolate(double t) {
+  sundials::check(CVodeGetDky(mem_.get(), t, 0, dky_.get()), "CVodeGetDky");
+  const sunrealtype* d = N_VGetArrayPointer(dky_.get());
+  return State{d[0], d[1]};
+}
+
+double CvodeSolver::locate_crossing(double t_root, bool upward) {
+  // A hop (or dip) started and ended inside the last step, so CVODE saw no sign change in x;
+  // the v root that flagged it lies in that step, and so does the crossing: bisect x on the
+  // step's interpolant, which is valid on [tn - h, tn].
+  double tn = 0.0, h = 0.0;
+  CVodeGetCurrentTime(mem_.get(), &tn);
+  CVodeGetLastStep(mem_.get(), &h);
+  double lo = std::max(tn - h, segment_start_), hi = t_root;
+  const double sign = upward ? 1.0 : -1.0;  // sign * x is < 0 at lo and > 0 at hi
+  for (int i = 0; i < 200 && hi - lo > 2.0 * 1e-16 * std::fabs(hi); ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (sign * interpolate(mid).x > 0.0 ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+void CvodeSolver::harvest_stats(SolverStats& stats) {
+  long n = 0;
+  CVodeGetNumSteps(mem_.get(), &n);
+  stats.steps += n;
+  CVodeGetNumRhsEvals(mem_.get(), &n);
+  stats.rhs_evals += n;
+  CVodeGetNumGEvals(mem_.get(), &n);
+  stats.root_evals += n;
+}
+
+void CvodeSolver::restart(double t, State s) {
+  void* mem = mem_.get();
+  sunrealtype* yv = N_VGetArrayPointer(y_.get());
+  yv[0] = s.x;
+  yv[1] = s.v;
+  sundials::check(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
+  // Only this phase's guards, each with the direction that a root just handled cannot repeat:
+  // lift-off upward on the ground, touchdown downward in the air; v falls through 0 at maxima
+  // of x (ground: a stepped-over hop if x > 0), and both ways in the air (apex, or a dip).
+  int dir[kRoots];
+  dir[kContact] = phase_.ground ? +1 : -1;
+  dir[kVelocity] = phase_.ground ? -1 : 0;
+  dir[kPower] = -1;
+  dir[kEnergy] = -1;
+  sundials::check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
+  // SUNDIALS 6.4.1 keeps a reached stop time set; every segment sets its own.
+  sundials::check(CVodeSetStopTime(mem, phase_.running ? model_->T : t_limit_), "CVodeSetStopTime");
+  segment_start_ = t;
+}
+
+void CvodeSolver::run(const Model& model, JumpResult& out) {
+  model_ = &model;
+  error_.clear();
+  Recorder rec(model, options_, out);
+  const Model& M = model;
+  t_limit_ = M.T + options_.time_after_stop;
+
+  const State rest = options_.initial_state.value_or(State{-M.m * M.g / M.k, 0.0});
+  const State s0{rest.x, rest.v - M.ma_m * M.xa_dot_start()};  // the start impulse
+  phase_ = Phase{Model::starts_on_ground(s0), true};
+  rec.start(rest, s0, phase_);
+  restart(0.0, s0);
+  ++out.stats.restarts;
+
+  bool done = false;
+  auto finish = [&](Status status, double t_end, std::string message = {}) {
+    harvest_stats(out.stats);
+    rec.finish(status, t_end, std::move(message));
+    done = true;
+  };
+  auto reinit = [&](double t, State s) {
+    harvest_stats(out.stats);
+    restart(t, s);
+    ++out.stats.restarts;
+  };
+  auto lift_off = [&](double t, State s) {
+    rec.liftoff(t, s);
+    phase_.ground = false;
+    if (phase_.running) {
+      reinit(t, s);
+    } else {
+      harvest_stats(out.stats);
+      rec.finish_ballistic(t, s);
+      done = true;
+    }
+  };
+  auto touch_down = [&](double t, State before) {
+    const State after{before.x, M.e * before.v};
+    rec.touchdown(t, before, after, phase_.running);
+    phase_.ground = true;
+    // With e = 0 the robot lands at rest on an unloaded spring: if the actuator pulls it up
+    // there, it leaves at once (a contact of zero duration), which no root could report.
+    if (after.v >= 0.0 && M.accel(t, after.x, after.v, phase_) > 0.0) {
+      lift_off(t, after);
+      return;
+    }
+    reinit(t, after);
+  };
+
+  double t = 0.0;
+  while (!done) {
+    if (rec.events() > options_.max_events) {
+      finish(Status::event_limit, t, "more than max_events = " + std::to_string(options_.max_events) + " events");
+      break;
+    }
+    long used = 0;
+    CVodeGetNumSteps(mem_.get(), &used);
+    const long left = options_.max_steps - (out.stats.steps + used);
+    if (left <= 0) {
+      finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
+      break;
+    }
+    CVodeSetMaxNumSteps(mem_.get(), left);
+    const double tstop = phase_.running ? M.T : t_limit_;
+    const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
+    const int flag = CVode(mem_.get(), tout, y_.get(), &t, CV_NORMAL);
+    if (flag < 0) {
+      if (flag == CV_TOO_MUCH_WORK) {
+        finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
+      } else {
+        finish(Status::solver_failure, t, std::string(CVodeGetReturnFlagName(flag)) + ": " + error_);
+      }
+      break;
+    }
+    const State s = current();
+    if (flag == CV_ROOT_RETURN) {
+      int info[kRoots] = {0, 0, 0, 0};
+      CVodeGetRootInfo(mem_.get(), info);
+      if (info[kPower] != 0) rec.power_max(t, s, phase_);
+      if (info[kEnergy] != 0) {
+        rec.closing_event(EventKind::energy_exhausted, t, s, phase_);
+        finish(Status::ok, t);
+      } else if (info[kContact] != 0) {
+        if (phase_.ground) lift_off(t, s);
+        else touch_down(t, s);
+      } else if (info[kVelocity] != 0) {
+        if (phase_.ground) {
+          if (s.x > 0.0) {
+            const double tc = locate_crossing(t, true);
+            lift_off(tc, interpolate(tc));
+          }
+        } else if (info[kVelocity] < 0) {
+          rec.apex(t, s, phase_);
+        } else if (s.x < 0.0) {
+          const double tc = locate_crossing(t, false);
+          touch_down(tc, interpolate(tc));
+        }
+      }
+      continue;
+    }
+    if (t < tstop) {  // a trajectory sample time
+      rec.sample(t, s, phase_);
+      continue;
+    }
+    // The stop time (SUNDIALS 6.4.1 reports CV_SUCCESS rather than CV_TSTOP_RETURN when tout == tstop).
+    if (phase_.running) {
+      const State after{s.x, s.v + M.ma_m * M.xa_dot_stop()};
+      rec.actuator_stop(s, after, phase_.ground);
+      phase_.running = false;
+      if (!phase_.ground) {
+        harvest_stats(out.stats);
+        rec.finish_ballistic(M.T, after);
+        done = true;
+      } else if (M.energy(after.x, after.v) <= 0.0) {
+        rec.closing_event(EventKind::energy_exhausted, M.T, after, phase_);
+        finish(Status::ok, M.T);
+      } else {
+        reinit(M.T, after);
+      }
+    } else {
+      rec.closing_event(EventKind::time_limit, t, s, phase_);
+      finish(Status::time_limit, t, "still on the ground at the time limit");
+    }
+  }
+  model_ = nullptr;
+}
+
+}  // namespace liftoff::detail

@@ -1,0 +1,84 @@
+#pragma once
+// Eq. 1 of the paper as plain functions of (t, x, v): the physics both solvers share.
+
+#include <cmath>
+
+#include "liftoff/actuation.hpp"
+#include "liftoff/result.hpp"
+#include "liftoff/robot.hpp"
+
+namespace liftoff::detail {
+
+/// Where the robot is and whether the actuator runs: this selects the branch of Eq. 1.
+struct Phase {
+  bool ground = true;   ///< x < 0: the spring touches the ground
+  bool running = true;  ///< 0 <= t < T: the actuator moves
+};
+
+/// Derived constants of one case and the right-hand side of Eq. 1 with its derived quantities.
+struct Model {
+  // Robot.
+  double m, m_a, m_p, k, c, g, e;
+  double ma_m, c_m, k_m;  // m_a/m, c/m, k/m
+  // Actuation.
+  double A, w, phi, T, N;
+
+  Model(const RobotParams& robot, const Actuation& act)
+      : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()),
+        g(robot.g), e(robot.e), ma_m(m_a / m), c_m(c / m), k_m(k / m),
+        A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles) {}
+
+  /// Actuator position x_a(t) relative to the rod [m] (held at its end value once stopped).
+  double xa(double t, bool running) const {
+    return A * std::sin(running ? w * t + phi : 2.0 * M_PI * N + phi);
+  }
+  /// x_a'(t) [m/s] while running.
+  double xa_dot(double t, bool running) const { return running ? A * w * std::cos(w * t + phi) : 0.0; }
+  /// x_a''(t) [m/s^2] while running.
+  double xa_ddot(double t, bool running) const { return running ? -A * w * w * std::sin(w * t + phi) : 0.0; }
+  /// x_a'(0+), the velocity the actuator jumps to at the start [m/s].
+  double xa_dot_start() const { return A * w * std::cos(phi); }
+  /// x_a'(T-), the velocity the actuator jumps from at the stop [m/s].
+  double xa_dot_stop() const { return A * w * std::cos(2.0 * M_PI * N + phi); }
+
+  /// Total external force on the robot: spring and damper on the ground, and gravity [N].
+  double f_ext(double x, double v, bool ground) const {
+    return (ground ? -(k * x + c * v) : 0.0) - m * g;
+  }
+  /// x'' from Eq. 1 [m/s^2].
+  double accel(double t, double x, double v, Phase p) const {
+    return -ma_m * xa_ddot(t, p.running) + f_ext(x, v, p.ground) / m;
+  }
+  /// Centre-of-mass velocity v_cm = v + (m_a/m) x_a' [m/s].
+  double v_cm(double t, double v, bool running) const { return v + ma_m * xa_dot(t, running); }
+  /// Power of the external forces, F_ext v_cm [W].
+  double p_ext(double t, double x, double v, Phase p) const {
+    return f_ext(x, v, p.ground) * v_cm(t, v, p.running);
+  }
+  /// Deformation power P_def = m_p x'' x' + m_a x_A'' x_A' [W], impulses left out.
+  double p_def(double t, double x, double v, Phase p) const {
+    const double a = accel(t, x, v, p);
+    const double vA = v + xa_dot(t, p.running);
+    const double aA = a + xa_ddot(t, p.running);
+    return m_p * a * v + m_a * aA * vA;
+  }
+  /// d P_def / dt [W/s], from x''' = d/dt of Eq. 1; its downward zeros are the maxima of P_def.
+  double p_def_rate(double t, double x, double v, Phase p) const {
+    double s = 0.0, co = 0.0;
+    if (p.running) {
+      s = std::sin(w * t + phi);
+      co = std::cos(w * t + phi);
+    }
+    const double xa1 = A * w * co, xa2 = -A * w * w * s, xa3 = -A * w * w * w * co;
+    const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
+    const double j = -ma_m * xa3 - (p.ground ? c_m * a + k_m * v : 0.0);
+    const double vA = v + xa1, aA = a + xa2, jA = j + xa3;
+    return m_p * (j * v + a * a) + m_a * (jA * vA + aA * aA);
+  }
+  /// Mechanical energy on the ground, E = m v^2/2 + k x^2/2 + m g x [J]; E <= 0 cannot reach x = 0.
+  double energy(double x, double v) const { return 0.5 * m * v * v + 0.5 * k * x * x + m * g * x; }
+  /// Contact state of a state at the start of a case: on the ground unless above 0 or rising at 0.
+  static bool starts_on_ground(State s) { return s.x < 0.0 || (s.x == 0.0 && s.v <= 0.0); }
+};
+
+}  // namespace liftoff::detail

@@ -1,0 +1,161 @@
+#include "recorder.hpp"
+
+#include <cmath>
+#include <utility>
+
+namespace liftoff::detail {
+
+Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult& out)
+    : model_(model), out_(out), sampling_(options.trajectory), dt_(options.sample_interval) {
+  out_.clear();
+}
+
+void Recorder::sample(double t, State s, Phase p) {
+  Trajectory& tr = out_.trajectory;
+  const double xa_dot = model_.xa_dot(t, p.running);
+  tr.t.push_back(t);
+  tr.x.push_back(s.x);
+  tr.v.push_back(s.v);
+  tr.x_a.push_back(model_.xa(t, p.running));
+  tr.xa_dot.push_back(xa_dot);
+  tr.xA_dot.push_back(s.v + xa_dot);
+  tr.p_def.push_back(model_.p_def(t, s.x, s.v, p));
+  tr.p_ext.push_back(model_.p_ext(t, s.x, s.v, p));
+  tr.on_ground.push_back(p.ground ? 1 : 0);
+  ++next_sample_;
+}
+
+void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa) {
+  out_.events.push_back(Event{kind, t, before, after});
+  // The supremum of P_def over the open interval (0, T) includes its one-sided limits at events.
+  if (pb.running) power_candidate(t, before, pb);
+  if (pa.running) power_candidate(t, after, pa);
+  if (!sampling_) return;
+  const long saved = next_sample_;  // event rows do not consume the uniform sample grid
+  sample(t, before, pb);
+  sample(t, after, pa);
+  next_sample_ = saved;
+  // A sample due exactly at the event time would duplicate its rows.
+  if (next_sample_time() <= t) ++next_sample_;
+}
+
+void Recorder::power_candidate(double t, State s, Phase p) {
+  const double power = model_.p_def(t, s.x, s.v, p);
+  if (power > out_.peak_power) out_.peak_power = power;
+}
+
+void Recorder::start(State before, State after, Phase p) {
+  const double vcm = model_.v_cm(0.0, after.v, true);
+  work_ = -0.5 * model_.m * vcm * vcm;
+  add_event(EventKind::start, 0.0, before, Phase{p.ground, false}, after, p);
+  if (!p.ground) open_flight(0.0, after);  // a start in the air counts as the first flight
+}
+
+void Recorder::liftoff(double t, State s) {
+  add_event(EventKind::liftoff, t, s, Phase{true, !stopped_}, s, Phase{false, !stopped_});
+  open_flight(t, s);
+}
+
+void Recorder::open_flight(double t, State s) {
+  Flight f;
+  f.t_liftoff = t;
+  f.v_takeoff = s.v;
+  f.t_apex = t;
+  f.apex = s.x;
+  out_.flights.push_back(f);
+}
+
+void Recorder::apex(double t, State s, Phase p) {
+  add_event(EventKind::apex, t, s, p, s, p);
+  Flight& f = out_.flights.back();
+  if (s.x > f.apex) {
+    f.apex = s.x;
+    f.t_apex = t;
+  }
+}
+
+void Recorder::touchdown(double t, State before, State after, bool running) {
+  add_event(EventKind::touchdown, t, before, Phase{false, running}, after, Phase{true, running});
+  out_.flights.back().t_touchdown = t;
+  if (running) {
+    // The collision is an impulse of the ground, not work of spring, damper or gravity.
+    const double vb = model_.v_cm(t, before.v, true), va = model_.v_cm(t, after.v, true);
+    work_ -= 0.5 * model_.m * (va * va - vb * vb);
+  }
+}
+
+void Recorder::actuator_stop(State before, State after, bool ground) {
+  const double T = model_.T;
+  const double vcm = before.v + model_.ma_m * model_.xa_dot_stop();
+  work_ += 0.5 * model_.m * vcm * vcm;
+  out_.work = work_;
+  stopped_ = true;
+  add_event(EventKind::actuator_stop, T, before, Phase{ground, true}, after, Phase{ground, false});
+  if (!ground) {
+    // The flight's highest point so far may be this instant, if the stop jump turns v negative.
+    Flight& f = out_.flights.back();
+    if (after.x > f.apex) {
+      f.apex = after.x;
+      f.t_apex = T;
+    }
+  }
+}
+
+void Recorder::power_max(double t, State s, Phase p) { power_candidate(t, s, p); }
+
+void Recorder::finish_ballistic(double t, State s) {
+  const double g = model_.g, e = model_.e;
+  const Phase air{false, false};
+  auto at = [&](double ts) {
+    const double tau = ts - t;
+    return State{s.x + s.v * tau - 0.5 * g * tau * tau, s.v - g * tau};
+  };
+  if (s.v > 0.0) {
+    const double t_apex = t + s.v / g;
+    sample_until(t_apex, air, at);
+    State top{s.x + 0.5 * s.v * s.v / g, 0.0};
+    if (!(top.x > s.x)) top.x = s.x;  // round-off guard: the apex is never below the start
+    apex(t_apex, top, air);
+  }
+  // Time to fall to x = 0, in the form without cancellation for either sign of v.
+  const double root = std::sqrt(s.v * s.v + 2.0 * g * std::fmax(s.x, 0.0));
+  const double tau = s.v >= 0.0 ? (s.v + root) / g : 2.0 * std::fmax(s.x, 0.0) / (root - s.v);
+  const double t_down = t + tau;
+  sample_until(t_down, air, at);
+  const State before{0.0, s.v - g * tau};
+  const State after{0.0, e * before.v};
+  touchdown(t_down, before, after, false);
+  finish(Status::ok, t_down);
+}
+
+void Recorder::closing_event(EventKind kind, double t, State s, Phase p) { add_event(kind, t, s, p, s, p); }
+
+void Recorder::finish(Status status, double t_end, std::string message) {
+  out_.status = status;
+  out_.message = std::move(message);
+  out_.t_end = t_end;
+  if (!stopped_) out_.work = JumpResult::nan;  // the actuator never finished its stroke
+  summarise();
+}
+
+void Recorder::summarise() {
+  const auto& flights = out_.flights;
+  out_.n_flights = int(flights.size());
+  if (flights.empty()) {
+    out_.mode = Mode::none;
+    return;
+  }
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < flights.size(); ++i)
+    if (flights[i].apex > flights[best].apex) best = i;  // ties go to the earlier flight
+  const Flight& f = flights[best];
+  out_.h_max = f.apex;
+  out_.mode = mode_from_flight_index(int(best) + 1);
+  out_.t_first_liftoff = flights.front().t_liftoff;
+  out_.t_liftoff = f.t_liftoff;
+  out_.v_takeoff = f.v_takeoff;
+  out_.flight_time = f.t_touchdown - f.t_liftoff;
+  out_.h_tof = model_.g * out_.flight_time * out_.flight_time / 8.0;
+}
+
+}  // namespace liftoff::detail

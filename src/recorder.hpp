@@ -1,0 +1,68 @@
+#pragma once
+// Turns a solver's events and samples into a JumpResult: flights, summary, trajectory rows.
+// Both solvers drive it, so every result field has one definition (MODEL.md's results table).
+
+#include "liftoff/result.hpp"
+#include "liftoff/simulate.hpp"
+#include "model.hpp"
+
+namespace liftoff::detail {
+
+/// Accumulates one case into a JumpResult; the solver reports what happened, in time order.
+class Recorder {
+ public:
+  /// Clears `out` (keeping its capacity) and prepares to record one case.
+  Recorder(const Model& model, const SolverOptions& options, JumpResult& out);
+
+  /// True when trajectory rows are recorded.
+  bool sampling() const { return sampling_; }
+  /// Time of the next trajectory sample [s].
+  double next_sample_time() const { return double(next_sample_) * dt_; }
+  /// Records the sample row due at next_sample_time() and advances to the next.
+  void sample(double t, State s, Phase p);
+  /// Records the rows due up to and including t_end along a closed-form state(t).
+  template <class StateAt>
+  void sample_until(double t_end, Phase p, StateAt&& state_at) {
+    if (!sampling_) return;
+    for (double ts = next_sample_time(); ts <= t_end; ts = next_sample_time()) sample(ts, state_at(ts), p);
+  }
+
+  /// Number of hybrid events so far (lift-offs, touchdowns, apexes, stops).
+  int events() const { return int(out_.events.size()); }
+
+  /// t = 0: the actuator starts; `before` is the state at 0-, `after` the state at 0+.
+  void start(State before, State after, Phase p);
+  /// A lift-off at t: opens a flight.
+  void liftoff(double t, State s);
+  /// A local maximum of x in the air at t (an apex candidate of the current flight).
+  void apex(double t, State s, Phase p);
+  /// A touchdown at t: closes the flight; `after` has v <- e v.
+  void touchdown(double t, State before, State after, bool running);
+  /// t = T: the actuator stops; `before` in the running phase, `after` with the stop jump.
+  void actuator_stop(State before, State after, bool ground);
+  /// A local maximum of P_def while the actuator runs.
+  void power_max(double t, State s, Phase p);
+  /// Airborne with the actuator stopped: the flight is ballistic, so its apex and touchdown are
+  /// closed forms. Records them and ends the case (MODEL.md rule 1).
+  void finish_ballistic(double t, State s);
+  /// Adds the event that ends a case (energy_exhausted or time_limit) at t.
+  void closing_event(EventKind kind, double t, State s, Phase p);
+  /// Ends the case at t_end with `status` and fills the summary fields.
+  void finish(Status status, double t_end, std::string message = {});
+
+ private:
+  void add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa);
+  void power_candidate(double t, State s, Phase p);
+  void open_flight(double t, State s);
+  void summarise();
+
+  const Model& model_;
+  JumpResult& out_;
+  bool sampling_;
+  double dt_;
+  long next_sample_ = 1;  // t = 0 is covered by the start event's rows
+  bool stopped_ = false;  // the actuator-stop event has been recorded
+  double work_ = 0.0;     // running sum for JumpResult::work
+};
+
+}  // namespace liftoff::detail

@@ -1,0 +1,77 @@
+#include "liftoff/simulate.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include "check.hpp"
+#include "cvode_solver.hpp"
+#include "liftoff/error.hpp"
+#include "model.hpp"
+
+namespace liftoff {
+
+void SolverOptions::validate() const {
+  using namespace detail;
+  if (method != Method::cvode && method != Method::exact)
+    fail_parameter("method", double(static_cast<int>(method)), "unknown method");
+  if (scheme != CvodeScheme::adams_fixed_point && scheme != CvodeScheme::bdf_newton_dense)
+    fail_parameter("scheme", double(static_cast<int>(scheme)), "unknown CVODE scheme");
+  require_positive("rtol", rtol);
+  if (rtol >= 1.0) fail_parameter("rtol", rtol, "must be below 1");
+  require_positive("atol", atol);
+  require_positive("time_after_stop", time_after_stop);
+  if (max_steps <= 0) fail_parameter("max_steps", double(max_steps), "must be positive");
+  if (max_events <= 0) fail_parameter("max_events", double(max_events), "must be positive");
+  require_positive("sample_interval", sample_interval);
+  if (initial_state) {
+    require_finite("initial_state.x", initial_state->x);
+    require_finite("initial_state.v", initial_state->v);
+  }
+}
+
+struct Simulator::Impl {
+  SolverOptions options;
+  std::unique_ptr<detail::CvodeSolver> cvode;
+};
+
+Simulator::Simulator(const SolverOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  impl_->options = options;
+  if (options.method == Method::cvode) impl_->cvode = std::make_unique<detail::CvodeSolver>(options);
+}
+
+Simulator::~Simulator() = default;
+Simulator::Simulator(Simulator&&) noexcept = default;
+Simulator& Simulator::operator=(Simulator&&) noexcept = default;
+
+const SolverOptions& Simulator::options() const { return impl_->options; }
+
+void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpResult& out) {
+  robot.validate();
+  actuation.validate();
+  const detail::Model model(robot, actuation);
+  // The trajectory length is known in advance: refuse one that could not be stored.
+  if (impl_->options.trajectory) {
+    const double rows = (model.T + impl_->options.time_after_stop) / impl_->options.sample_interval;
+    if (!(rows < 1e8))
+      detail::fail_parameter("sample_interval", impl_->options.sample_interval,
+                             "gives more than 1e8 trajectory rows for this case");
+  }
+  switch (impl_->options.method) {
+    case Method::cvode: impl_->cvode->run(model, out); break;
+    case Method::exact: throw InvalidArgument("method = exact: not available in this build");
+  }
+}
+
+JumpResult Simulator::run(const RobotParams& robot, const Actuation& actuation) {
+  JumpResult out;
+  run(robot, actuation, out);
+  return out;
+}
+
+JumpResult simulate(const RobotParams& robot, const Actuation& actuation, const SolverOptions& options) {
+  Simulator sim(options);
+  return sim.run(robot, actuation);
+}
+
+}  // namespace liftoff
