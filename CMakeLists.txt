@@ -21,6 +21,7 @@ add_library(liftoff_core
   src/result.cpp
   src/robot.cpp
   src/simulate.cpp
+  src/sweep.cpp src/min_amplitude.cpp
 )
 add_library(liftoff::core ALIAS liftoff_core)
 set_target_properties(liftoff_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)

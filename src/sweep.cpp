@@ -1,0 +1,254 @@
+// run_sweep: a grid of cases on a thread pool, one Simulator per worker, results as columns.
+#include "liftoff/sweep.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include <unistd.h>
+
+#include "check.hpp"
+#include "liftoff/error.hpp"
+#include "parallel.hpp"
+#include "worker_simulators.hpp"
+
+namespace liftoff {
+namespace {
+
+// Names the list and index: "frequency[3] = nan: must be finite".
+void check_list(const char* name, const std::vector<double>& values, bool (*ok)(double), const char* requirement) {
+  if (values.empty()) throw InvalidArgument(std::string(name) + ": empty list; give at least one value");
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (std::isfinite(values[i]) && ok(values[i])) continue;
+    // The name is built only on failure: a grid's lists can be long.
+    const std::string item = std::string(name) + "[" + std::to_string(i) + "]";
+    detail::require_finite(item.c_str(), values[i]);
+    detail::fail_parameter(item.c_str(), values[i], requirement);
+  }
+}
+
+// Multiplies list sizes, refusing a product that wraps around.
+std::size_t checked_product(std::initializer_list<std::size_t> sizes) {
+  std::size_t product = 1;
+  for (std::size_t n : sizes) {
+    if (n != 0 && product > std::numeric_limits<std::size_t>::max() / n)
+      throw InvalidArgument("grid: the number of cases overflows std::size_t");
+    product *= n;
+  }
+  return product;
+}
+
+// MemAvailable from /proc/meminfo (what the kernel can give without swapping); the free
+// physical pages where that file is missing.
+std::size_t available_memory() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  std::size_t kib = 0;
+  std::string unit;
+  while (meminfo >> key >> kib >> unit)
+    if (key == "MemAvailable:") return kib * 1024;
+  const long pages = sysconf(_SC_AVPHYS_PAGES);
+  const long page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) return std::size_t(pages) * std::size_t(page);
+  return std::numeric_limits<std::size_t>::max();
+}
+
+void check_memory(std::size_t count, const SweepOptions& options) {
+  const std::size_t limit = options.max_result_bytes != 0 ? options.max_result_bytes : available_memory();
+  const double bytes = double(count) * double(SweepResult::bytes_per_case);
+  if (bytes > double(limit)) {
+    char buffer[320];
+    std::snprintf(buffer, sizeof buffer,
+                  "cases = %zu: the result table needs %.3g bytes, more than the %.3g bytes %s; "
+                  "run the grid in ranges (run_sweep_range or sweep_chunks)",
+                  count, bytes, double(limit),
+                  options.max_result_bytes != 0 ? "of max_result_bytes" : "of available memory");
+    throw InvalidArgument(buffer);
+  }
+}
+
+// Copies one case's summary into row `row`; keeps the solver message of a failed case only.
+void store(const JumpResult& r, std::size_t row, SweepResult& out) {
+  out.h_max[row] = r.h_max;
+  out.n_flights[row] = r.n_flights;
+  out.mode[row] = r.mode;
+  out.t_first_liftoff[row] = r.t_first_liftoff;
+  out.t_liftoff[row] = r.t_liftoff;
+  out.v_takeoff[row] = r.v_takeoff;
+  out.flight_time[row] = r.flight_time;
+  out.h_tof[row] = r.h_tof;
+  out.peak_power[row] = r.peak_power;
+  out.work[row] = r.work;
+  out.t_end[row] = r.t_end;
+  out.status[row] = r.status;
+  out.steps[row] = std::uint32_t(std::min<long>(r.stats.steps, std::numeric_limits<std::uint32_t>::max()));
+  out.done[row] = 1;
+}
+
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+}  // namespace
+
+void Grid::validate() const {
+  check_list("frequency", frequency, [](double f) { return f > 0.0; }, "must be positive");
+  check_list("phase", phase, [](double) { return true; }, "must be finite");
+  check_list("amplitude", amplitude, [](double a) { return a >= 0.0; }, "must be non-negative");
+  check_list("cycles", cycles, [](double n) { return n > 0.0; }, "must be positive");
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    try {
+      robots[i].validate();
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("robots[" + std::to_string(i) + "]." + e.what());
+    }
+  }
+  (void)size();
+}
+
+std::size_t Grid::size() const {
+  return checked_product({robots.empty() ? 1 : robots.size(), cycles.size(), amplitude.size(), frequency.size(),
+                          phase.size()});
+}
+
+GridCase Grid::at(std::size_t index) const {
+  GridCase c;
+  // Peel the indices off from the fastest (phase) to the slowest (robot).
+  c.actuation.phase = phase[index % phase.size()];
+  index /= phase.size();
+  c.actuation.frequency = frequency[index % frequency.size()];
+  index /= frequency.size();
+  c.actuation.amplitude = amplitude[index % amplitude.size()];
+  index /= amplitude.size();
+  c.actuation.cycles = cycles[index % cycles.size()];
+  index /= cycles.size();
+  c.robot = index;
+  return c;
+}
+
+void SweepOptions::validate() const {
+  if (threads < 0) detail::fail_parameter("threads", threads, "must be >= 0 (0: every hardware thread)");
+  detail::require_positive("progress_interval", progress_interval);
+}
+
+int SweepOptions::worker_count() const {
+  if (threads > 0) return threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw > 0 ? int(hw) : 1;
+}
+
+void SweepResult::reset(std::size_t first_index, std::size_t rows) {
+  first = first_index;
+  for (auto* c : {&h_max, &t_first_liftoff, &t_liftoff, &v_takeoff, &flight_time, &h_tof, &peak_power, &work, &t_end})
+    c->assign(rows, std::numeric_limits<double>::quiet_NaN());
+  n_flights.assign(rows, 0);
+  mode.assign(rows, Mode::none);
+  status.assign(rows, Status::ok);
+  steps.assign(rows, 0);
+  done.assign(rows, 0);
+  messages.clear();
+  n_done = 0;
+  cancelled = false;
+}
+
+bool bitwise_equal(const SweepResult& a, const SweepResult& b) {
+  return a.first == b.first && same_bytes(a.h_max, b.h_max) && same_bytes(a.n_flights, b.n_flights) &&
+         same_bytes(a.mode, b.mode) && same_bytes(a.t_first_liftoff, b.t_first_liftoff) &&
+         same_bytes(a.t_liftoff, b.t_liftoff) && same_bytes(a.v_takeoff, b.v_takeoff) &&
+         same_bytes(a.flight_time, b.flight_time) && same_bytes(a.h_tof, b.h_tof) &&
+         same_bytes(a.peak_power, b.peak_power) && same_bytes(a.work, b.work) && same_bytes(a.t_end, b.t_end) &&
+         same_bytes(a.status, b.status) && same_bytes(a.steps, b.steps) && same_bytes(a.done, b.done) &&
+         a.messages == b.messages;
+}
+
+namespace {
+
+// The part shared by run_sweep_range and sweep_chunks: workers' simulators are built once by
+// the caller and reused across ranges. Progress is reported as offset + done of total.
+void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepResult& out, const RobotParams& robot,
+                 std::vector<Simulator>& simulators, const SweepOptions& sweep, std::size_t progress_offset,
+                 std::size_t progress_total) {
+  out.reset(first, count);
+  if (count == 0) return;
+  // Per-worker scratch, allocated here and not per case: the JumpResult's vectors keep their
+  // capacity, and failed cases' messages are collected privately and merged after the join.
+  std::vector<JumpResult> scratch(simulators.size());
+  std::vector<std::vector<std::pair<std::size_t, std::string>>> messages(simulators.size());
+  const bool complete = detail::parallel_for(
+      count, simulators.size(), sweep.chunk, sweep, progress_offset, progress_total,
+      [&](std::size_t worker, std::size_t row) {
+        const std::size_t index = first + row;
+        const GridCase c = grid.at(index);
+        const RobotParams& r = grid.robots.empty() ? robot : grid.robots[c.robot];
+        JumpResult& result = scratch[worker];
+        simulators[worker].run(r, c.actuation, result);
+        store(result, row, out);
+        if (result.status != Status::ok && !result.message.empty())
+          messages[worker].emplace_back(index, result.message);
+      });
+  for (auto& list : messages)
+    for (auto& [index, text] : list) out.messages.emplace(index, std::move(text));
+  std::size_t n = 0;
+  for (std::uint8_t d : out.done) n += d;
+  out.n_done = n;
+  out.cancelled = !complete;
+}
+
+// Validates everything up front, so that no worker throws for bad input.
+std::vector<Simulator> prepare(const Grid& grid, const RobotParams& robot, const SolverOptions& solver,
+                               const SweepOptions& sweep, std::size_t cases) {
+  grid.validate();
+  if (grid.robots.empty()) robot.validate();
+  return detail::worker_simulators(solver, sweep, cases);
+}
+
+}  // namespace
+
+void run_sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepResult& out,
+                     const RobotParams& robot, const SolverOptions& solver, const SweepOptions& sweep) {
+  grid.validate();
+  const std::size_t n = grid.size();
+  if (first > n || count > n - first)
+    throw InvalidArgument("range [" + std::to_string(first) + ", " + std::to_string(first) + " + " +
+                          std::to_string(count) + ") exceeds the grid's " + std::to_string(n) + " cases");
+  sweep.validate();
+  check_memory(count, sweep);
+  std::vector<Simulator> simulators = prepare(grid, robot, solver, sweep, count);
+  sweep_range(grid, first, count, out, robot, simulators, sweep, 0, count);
+}
+
+SweepResult run_sweep(const Grid& grid, const RobotParams& robot, const SolverOptions& solver,
+                      const SweepOptions& sweep) {
+  grid.validate();
+  SweepResult out;
+  run_sweep_range(grid, 0, grid.size(), out, robot, solver, sweep);
+  return out;
+}
+
+bool sweep_chunks(const Grid& grid, std::size_t cases_per_chunk, const ChunkConsumer& consume,
+                  const RobotParams& robot, const SolverOptions& solver, const SweepOptions& sweep) {
+  if (cases_per_chunk == 0) detail::fail_parameter("cases_per_chunk", 0.0, "must be positive");
+  if (!consume) throw InvalidArgument("consume: no chunk consumer given");
+  grid.validate();
+  sweep.validate();
+  const std::size_t n = grid.size();
+  const std::size_t per_chunk = std::min(cases_per_chunk, n);
+  check_memory(per_chunk, sweep);
+  std::vector<Simulator> simulators = prepare(grid, robot, solver, sweep, per_chunk);
+  SweepResult chunk;
+  for (std::size_t first = 0; first < n; first += per_chunk) {
+    const std::size_t count = std::min(per_chunk, n - first);
+    sweep_range(grid, first, count, chunk, robot, simulators, sweep, first, n);
+    consume(chunk);
+    if (chunk.cancelled) return false;
+  }
+  return true;
+}
+
+}  // namespace liftoff
