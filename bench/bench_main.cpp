@@ -1,54 +1,345 @@
-// Benchmark: simulate() over the paper's grid (112 frequencies in [2, 30] Hz x 60 phases in
-// [0, 2 pi), A = 4 mm, N = 1), single-threaded, for each CVODE scheme side by side.
+// Benchmark: the paper's grid (112 frequencies in [2, 30] Hz x 60 phases in [0, 2 pi), A = 4 mm,
+// N = 1) through run_sweep for each method on 1 thread and on every hardware thread, the CVODE
+// schemes side by side, and min_amplitude over 50 frequencies. Prints a table and can write JSON.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
 #include <vector>
 
-#include "liftoff/simulate.hpp"
+#include "liftoff/error.hpp"
+#include "liftoff/sweep.hpp"
 
 namespace {
 
-struct Timing {
-  double seconds = 0.0;
-  double steps = 0.0;
-  double h_sum = 0.0;
+using clock_type = std::chrono::steady_clock;
+
+struct Config {
+  int repeat = 3;
+  std::vector<int> threads;  // empty: 1 and every hardware thread
+  std::string json;
+  bool quick = false;
+  bool schemes = true;
+  bool amin = true;
+  std::vector<liftoff::Method> methods = {liftoff::Method::cvode, liftoff::Method::exact};
 };
 
-Timing time_grid(const liftoff::SolverOptions& options) {
-  using clock = std::chrono::steady_clock;
-  const liftoff::RobotParams robot;
-  liftoff::Simulator sim(options);
-  liftoff::JumpResult result;
-  Timing timing;
-  const auto t0 = clock::now();
-  for (int i = 0; i < 112; ++i) {
-    for (int j = 0; j < 60; ++j) {
-      liftoff::Actuation act;
-      act.frequency = 2.0 + 28.0 * i / 111.0;
-      act.phase = 2.0 * M_PI * j / 60.0;
-      sim.run(robot, act, result);
-      timing.steps += double(result.stats.steps);
-      timing.h_sum += result.h_max;
+// One timed configuration: best of `repeat` runs (the least disturbed by other load).
+struct Run {
+  std::string section, method, scheme;
+  int threads = 1;
+  std::size_t cases = 0;
+  double best_s = 0.0, mean_s = 0.0;
+  double steps_per_case = 0.0;
+  double speedup = 1.0, efficiency = 1.0;
+  bool identical = true;  // bit-identical to the 1-thread run of the same method
+  std::size_t simulations = 0;
+};
+
+const char* method_name(liftoff::Method m) { return m == liftoff::Method::cvode ? "cvode" : "exact"; }
+const char* scheme_name(liftoff::CvodeScheme s) {
+  return s == liftoff::CvodeScheme::adams_fixed_point ? "adams+fixed-point" : "bdf+newton-dense";
+}
+
+void print_help() {
+  std::printf(
+      "liftoff_bench: times run_sweep and min_amplitude on the paper's grid.\n"
+      "\n"
+      "  paper grid   112 frequencies linspace(2, 30 Hz) x 60 phases 2 pi j / 60, A = 4 mm, N = 1\n"
+      "  A_min        min_amplitude over 50 frequencies linspace(2, 30 Hz), phi = pi/2, N = 1\n"
+      "\n"
+      "Options:\n"
+      "  --repeat N      runs per configuration; the best time is reported (default 3)\n"
+      "  --threads LIST  comma-separated thread counts, e.g. 1,2,4 (default: 1 and every\n"
+      "                  hardware thread); speed-up and efficiency are relative to the first\n"
+      "  --method M      cvode, exact or all (default all; exact is skipped if not built)\n"
+      "  --no-schemes    skip the single-thread CVODE Adams vs BDF comparison\n"
+      "  --no-amin       skip the min_amplitude part\n"
+      "  --quick         a 28 x 15 grid, 12 A_min frequencies and one repeat (a smoke test)\n"
+      "  --json FILE     also write the results as JSON to FILE\n"
+      "  --help          this text\n"
+      "\n"
+      "Each sweep is checked bit-identical to the first thread count's. Targets (issue 4):\n"
+      "2 threads >= 1.85 x 1 thread; the paper grid < 0.5 s with CVODE on 2 threads.\n");
+}
+
+std::vector<int> parse_list(const char* text) {
+  std::vector<int> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const int n = std::atoi(item.c_str());
+    if (n <= 0) throw liftoff::InvalidArgument("--threads: '" + item + "' is not a positive count");
+    out.push_back(n);
+  }
+  return out;
+}
+
+Config parse(int argc, char** argv) {
+  Config c;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> const char* {
+      if (i + 1 >= argc) throw liftoff::InvalidArgument(a + ": needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      print_help();
+      std::exit(0);
+    } else if (a == "--repeat") {
+      c.repeat = std::max(1, std::atoi(value()));
+    } else if (a == "--threads") {
+      c.threads = parse_list(value());
+    } else if (a == "--json") {
+      c.json = value();
+    } else if (a == "--quick") {
+      c.quick = true;
+      c.repeat = 1;
+    } else if (a == "--no-schemes") {
+      c.schemes = false;
+    } else if (a == "--no-amin") {
+      c.amin = false;
+    } else if (a == "--method") {
+      const std::string m = value();
+      if (m == "cvode") c.methods = {liftoff::Method::cvode};
+      else if (m == "exact") c.methods = {liftoff::Method::exact};
+      else if (m != "all") throw liftoff::InvalidArgument("--method: '" + m + "' is not cvode, exact or all");
+    } else {
+      throw liftoff::InvalidArgument("unknown option '" + a + "' (see --help)");
     }
   }
-  timing.seconds = std::chrono::duration<double>(clock::now() - t0).count();
-  return timing;
+  if (c.threads.empty()) {
+    c.threads = {1};
+    const int hw = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (hw > 1) c.threads.push_back(hw);
+  }
+  return c;
+}
+
+std::vector<double> linspace(double lo, double hi, int n) {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i) v.push_back(n == 1 ? lo : lo + (hi - lo) * i / (n - 1));
+  return v;
+}
+
+liftoff::Grid paper_grid(bool quick) {
+  liftoff::Grid grid;
+  const int nf = quick ? 28 : 112;
+  const int np = quick ? 15 : 60;
+  grid.frequency = linspace(2.0, 30.0, nf);
+  grid.phase.clear();
+  for (int j = 0; j < np; ++j) grid.phase.push_back(2.0 * M_PI * j / np);
+  grid.amplitude = {0.004};
+  grid.cycles = {1.0};
+  return grid;
+}
+
+// True if the method is built; the exact solver may only say "not available" when it runs.
+bool available(liftoff::Method method) {
+  liftoff::SolverOptions options;
+  options.method = method;
+  try {
+    liftoff::Simulator sim(options);
+    liftoff::Actuation act;
+    act.frequency = 10.0;
+    sim.run({}, act);
+    return true;
+  } catch (const liftoff::InvalidArgument& e) {
+    std::printf("method %s skipped: %s\n", method_name(method), e.what());
+    return false;
+  }
+}
+
+double seconds_since(clock_type::time_point t0) {
+  return std::chrono::duration<double>(clock_type::now() - t0).count();
+}
+
+// Times run_sweep on `grid`; keeps the last result in `out` for the identity check.
+Run time_sweep(const liftoff::Grid& grid, const liftoff::SolverOptions& solver, int threads, int repeat,
+               liftoff::SweepResult& out) {
+  liftoff::SweepOptions options;
+  options.threads = threads;
+  Run run;
+  run.threads = threads;
+  run.cases = grid.size();
+  run.best_s = 1e300;
+  double total = 0.0;
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = clock_type::now();
+    out = liftoff::run_sweep(grid, {}, solver, options);
+    const double s = seconds_since(t0);
+    run.best_s = std::min(run.best_s, s);
+    total += s;
+  }
+  run.mean_s = total / repeat;
+  double steps = 0.0;
+  for (std::uint32_t s : out.steps) steps += s;
+  run.steps_per_case = steps / double(run.cases);
+  return run;
+}
+
+void print_run(const Run& r) {
+  std::printf("  %-6s %-18s %3d thr %9.4f s %10.0f cases/s %8.2f us/case %7.1f steps/case  x%5.2f  eff %5.1f%%  %s\n",
+              r.method.c_str(), r.scheme.c_str(), r.threads, r.best_s, double(r.cases) / r.best_s,
+              1e6 * r.best_s / double(r.cases), r.steps_per_case, r.speedup, 100.0 * r.efficiency,
+              r.identical ? "bit-identical" : "DIFFERS");
+}
+
+// The paper grid for one method on each thread count, checked against the first count.
+void bench_threads(const Config& cfg, liftoff::Method method, std::vector<Run>& runs) {
+  const liftoff::Grid grid = paper_grid(cfg.quick);
+  liftoff::SolverOptions solver;
+  solver.method = method;
+  liftoff::SweepResult reference, result;
+  double base = 0.0;
+  for (std::size_t k = 0; k < cfg.threads.size(); ++k) {
+    Run r = time_sweep(grid, solver, cfg.threads[k], cfg.repeat, k == 0 ? reference : result);
+    r.section = "paper_grid";
+    r.method = method_name(method);
+    r.scheme = method == liftoff::Method::cvode ? scheme_name(solver.scheme) : "-";
+    if (k == 0) base = r.best_s;
+    r.speedup = base / r.best_s;
+    r.efficiency = r.speedup * cfg.threads[0] / cfg.threads[k];
+    r.identical = k == 0 || liftoff::bitwise_equal(reference, result);
+    print_run(r);
+    runs.push_back(r);
+  }
+}
+
+// Adams + fixed point against BDF + Newton on one thread (the comparison the first bench made).
+void bench_schemes(const Config& cfg, std::vector<Run>& runs) {
+  const liftoff::Grid grid = paper_grid(cfg.quick);
+  liftoff::SweepResult out;
+  double adams = 0.0;
+  for (auto scheme : {liftoff::CvodeScheme::adams_fixed_point, liftoff::CvodeScheme::bdf_newton_dense}) {
+    liftoff::SolverOptions solver;
+    solver.scheme = scheme;
+    Run r = time_sweep(grid, solver, 1, cfg.repeat, out);
+    r.section = "cvode_schemes";
+    r.method = "cvode";
+    r.scheme = scheme_name(scheme);
+    double h_sum = 0.0;
+    for (double h : out.h_max) h_sum += h;
+    if (scheme == liftoff::CvodeScheme::adams_fixed_point) adams = r.best_s;
+    r.speedup = adams / r.best_s;
+    print_run(r);
+    std::printf("  %-25s sum h_max %.9f m\n", "", h_sum);
+    runs.push_back(r);
+  }
+}
+
+// min_amplitude over 50 frequencies (the experiment's bisection) on each thread count.
+void bench_amin(const Config& cfg, liftoff::Method method, std::vector<Run>& runs) {
+  const std::vector<double> f = linspace(2.0, 30.0, cfg.quick ? 12 : 50);
+  liftoff::SolverOptions solver;
+  solver.method = method;
+  std::vector<double> reference;
+  double base = 0.0;
+  for (std::size_t k = 0; k < cfg.threads.size(); ++k) {
+    liftoff::SweepOptions options;
+    options.threads = cfg.threads[k];
+    Run r;
+    r.section = "min_amplitude";
+    r.method = method_name(method);
+    r.scheme = method == liftoff::Method::cvode ? scheme_name(solver.scheme) : "-";
+    r.threads = cfg.threads[k];
+    r.cases = f.size();
+    r.best_s = 1e300;
+    double total = 0.0;
+    liftoff::MinAmplitudeResult res;
+    for (int i = 0; i < cfg.repeat; ++i) {
+      const auto t0 = clock_type::now();
+      res = liftoff::min_amplitude_grid(f, {0.5 * M_PI}, {1.0}, {}, {}, solver, options);
+      const double s = seconds_since(t0);
+      r.best_s = std::min(r.best_s, s);
+      total += s;
+    }
+    r.mean_s = total / cfg.repeat;
+    r.simulations = res.simulations;
+    if (k == 0) {
+      base = r.best_s;
+      reference = res.amplitude_min;
+    }
+    r.speedup = base / r.best_s;
+    r.efficiency = r.speedup * cfg.threads[0] / cfg.threads[k];
+    r.identical = reference.size() == res.amplitude_min.size() &&
+                  std::memcmp(reference.data(), res.amplitude_min.data(), reference.size() * sizeof(double)) == 0;
+    std::printf("  %-6s %3d thr %9.4f s for %zu frequencies (%zu cases, %.1f us/case)  x%5.2f  eff %5.1f%%  %s\n",
+                r.method.c_str(), r.threads, r.best_s, r.cases, r.simulations, 1e6 * r.best_s / double(r.simulations),
+                r.speedup, 100.0 * r.efficiency, r.identical ? "bit-identical" : "DIFFERS");
+    runs.push_back(r);
+  }
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one;
+  in >> one;
+  return one.empty() ? "null" : one;
+}
+
+void write_json(const Config& cfg, const std::vector<Run>& runs, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw liftoff::InvalidArgument("--json: cannot write '" + path + "'");
+  out << "{\n  \"hardware_threads\": " << std::thread::hardware_concurrency() << ",\n";
+  out << "  \"load_average_1min\": " << load_average() << ",\n";
+  out << "  \"repeat\": " << cfg.repeat << ",\n  \"quick\": " << (cfg.quick ? "true" : "false") << ",\n";
+  out << "  \"runs\": [\n";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const Run& r = runs[i];
+    char line[640];
+    std::snprintf(line, sizeof line,
+                  "    {\"section\": \"%s\", \"method\": \"%s\", \"scheme\": \"%s\", \"threads\": %d, "
+                  "\"cases\": %zu, \"best_s\": %.6g, \"mean_s\": %.6g, \"cases_per_s\": %.6g, "
+                  "\"us_per_case\": %.6g, \"steps_per_case\": %.6g, \"speedup\": %.4f, \"efficiency\": %.4f, "
+                  "\"bit_identical\": %s, \"simulations\": %zu}%s\n",
+                  r.section.c_str(), r.method.c_str(), r.scheme.c_str(), r.threads, r.cases, r.best_s, r.mean_s,
+                  double(r.cases) / r.best_s, 1e6 * r.best_s / double(r.cases), r.steps_per_case, r.speedup,
+                  r.efficiency, r.identical ? "true" : "false", r.simulations, i + 1 < runs.size() ? "," : "");
+    out << line;
+  }
+  out << "  ]\n}\n";
 }
 
 }  // namespace
 
-int main() {
-  const double cases = 112.0 * 60.0;
-  liftoff::SolverOptions adams;
-  liftoff::SolverOptions bdf;
-  bdf.scheme = liftoff::CvodeScheme::bdf_newton_dense;
-  const Timing a = time_grid(adams);
-  const Timing b = time_grid(bdf);
-  std::printf("paper grid: %.0f cases, rtol %.0e, atol %.0e, 1 thread\n", cases, adams.rtol, adams.atol);
-  for (const auto& [name, t] : {std::pair{"cvode adams+fixed-point", a}, std::pair{"cvode bdf+newton-dense", b}})
-    std::printf("%-26s %8.1f us/case %9.0f cases/s %7.1f steps/case  (sum h %.9f m)\n", name,
-                1e6 * t.seconds / cases, cases / t.seconds, t.steps / cases, t.h_sum);
-  std::printf("ratio bdf/adams: %.2f\n", b.seconds / a.seconds);
-  return 0;
+int main(int argc, char** argv) {
+  try {
+    const Config cfg = parse(argc, argv);
+    std::vector<liftoff::Method> methods;
+    for (auto m : cfg.methods)
+      if (available(m)) methods.push_back(m);
+    const liftoff::Grid grid = paper_grid(cfg.quick);
+    std::printf("liftoff_bench: %u hardware threads, best of %d, load average %s\n",
+                std::thread::hardware_concurrency(), cfg.repeat, load_average().c_str());
+    std::vector<Run> runs;
+    std::printf("\npaper grid: %zu frequencies x %zu phases = %zu cases, A = 4 mm, N = 1\n", grid.frequency.size(),
+                grid.phase.size(), grid.size());
+    for (auto m : methods) bench_threads(cfg, m, runs);
+    if (cfg.schemes) {
+      std::printf("\nCVODE schemes, 1 thread (speed-up relative to Adams):\n");
+      bench_schemes(cfg, runs);
+    }
+    if (cfg.amin) {
+      std::printf("\nmin_amplitude: phi = pi/2, N = 1, resolution 6.25 um, amplitude_max 6.4 mm\n");
+      for (auto m : methods) bench_amin(cfg, m, runs);
+    }
+    bool all_identical = true;
+    for (const Run& r : runs) all_identical = all_identical && r.identical;
+    std::printf("\nresults across thread counts: %s\n", all_identical ? "bit-identical" : "DIFFER");
+    if (!cfg.json.empty()) {
+      write_json(cfg, runs, cfg.json);
+      std::printf("wrote %s\n", cfg.json.c_str());
+    }
+    return all_identical ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "liftoff_bench: %s\n", e.what());
+    return 2;
+  }
 }
