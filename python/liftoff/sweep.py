@@ -1,0 +1,236 @@
+"""Sweeps over grids of cases and the minimum lift-off amplitude, as pandas DataFrames.
+
+The work runs in C++ on a thread pool with the GIL released; Ctrl-C stops it within about
+0.1 s with ``KeyboardInterrupt``. Result columns arrive as numpy arrays moved out of C++.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Callable, Iterator, Optional, Sequence, Union
+
+import numpy as np
+import pandas as pd
+
+from . import _core
+
+ArrayLike = Union[float, Sequence[float], np.ndarray]
+
+__all__ = ["sweep", "sweep_chunks", "min_amplitude", "RESULT_COLUMNS"]
+
+#: Result columns of a sweep, in MODEL.md's order, after the input columns.
+RESULT_COLUMNS = (
+    "h_max",
+    "n_flights",
+    "mode",
+    "t_first_liftoff",
+    "t_liftoff",
+    "v_takeoff",
+    "flight_time",
+    "h_tof",
+    "peak_power",
+    "work",
+    "t_end",
+    "status",
+    "steps",
+)
+
+
+def _values(name: str, value: Any) -> np.ndarray:
+    """A scalar or 1-d sequence as a float64 array; ValueError naming `name` otherwise."""
+    array = np.asarray(value, dtype=np.float64)
+    if array.ndim == 0:
+        array = array.reshape(1)
+    if array.ndim != 1:
+        raise ValueError(f"{name}: must be a scalar or a 1-d array, got shape {array.shape}")
+    return np.ascontiguousarray(array)
+
+
+def _robots(robot: Any) -> Optional[list]:
+    """None (the paper's robot), one Robot, or a list of Robots swept as the slowest axis."""
+    if robot is None:
+        return None
+    if isinstance(robot, _core.Robot):
+        return [robot]
+    robots = list(robot)
+    if not robots:
+        raise ValueError("robot: empty list; give at least one Robot")
+    return robots
+
+
+def _threads(threads: Optional[int]) -> Optional[int]:
+    if threads is not None and int(threads) < 0:
+        raise ValueError(f"threads = {threads}: must be >= 0 (None or 0: every hardware thread)")
+    return None if threads is None else int(threads)
+
+
+class _Progress:
+    """A tqdm bar in a terminal (hidden when progress=False or output is not a terminal)."""
+
+    def __init__(self, enabled: bool, total: int, desc: str):
+        self.bar = None
+        if enabled and sys.stderr.isatty():
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=total, desc=desc, unit="case", smoothing=0.1)
+        self.offset = 0
+
+    def callback(self) -> Optional[Callable[[int, int], None]]:
+        if self.bar is None:
+            return None
+
+        def update(done: int, total: int) -> None:
+            self.bar.n = self.offset + done
+            self.bar.refresh()
+
+        return update
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _frame(columns: dict, multi_robot: bool) -> pd.DataFrame:
+    """The DataFrame of one sweep call: input columns, then RESULT_COLUMNS."""
+    data = {name: columns[name] for name in ("frequency", "phase", "amplitude", "cycles")}
+    if multi_robot:
+        data["robot"] = columns["robot"]
+    for name in RESULT_COLUMNS:
+        data[name] = columns[name]
+    data["mode"] = pd.Categorical.from_codes(columns["mode"], categories=list(_core.MODES))
+    data["status"] = pd.Categorical.from_codes(columns["status"], categories=list(_core.STATUSES))
+    first = columns["first"]
+    frame = pd.DataFrame(data, index=pd.RangeIndex(first, first + len(columns["h_max"]), name="case"), copy=False)
+    # Solver messages of failed cases only (grid index -> text), and cancellation state.
+    frame.attrs["messages"] = dict(columns["messages"])
+    frame.attrs["cancelled"] = bool(columns["cancelled"])
+    return frame
+
+
+def _arguments(frequency, phase, amplitude, cycles, robot) -> dict:
+    return dict(
+        frequency=_values("frequency", frequency),
+        phase=_values("phase", phase),
+        amplitude=_values("amplitude", amplitude),
+        cycles=_values("cycles", cycles),
+        robots=_robots(robot),
+    )
+
+
+def sweep(
+    frequency: ArrayLike,
+    phase: ArrayLike,
+    amplitude: ArrayLike = 0.004,
+    cycles: ArrayLike = 1,
+    robot: Any = None,
+    method: str = "cvode",
+    threads: Optional[int] = None,
+    progress: bool = True,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+) -> pd.DataFrame:
+    """Simulates every case of the outer product of the arguments, in parallel.
+
+    Any argument may be a scalar or a 1-d array: frequency [Hz], phase [rad], amplitude [m],
+    cycles N; `robot` is None (the paper's robot), a Robot, or a list of Robots. Rows are in
+    grid order: robot slowest, then cycles, amplitude, frequency, and phase fastest. Columns:
+    the inputs, then RESULT_COLUMNS (``mode`` and ``status`` categorical). A grid whose results
+    would not fit in memory raises ValueError: use sweep_chunks.
+    """
+    args = _arguments(frequency, phase, amplitude, cycles, robot)
+    total = _core.grid_size(
+        len(args["frequency"]), len(args["phase"]), len(args["amplitude"]), len(args["cycles"]),
+        len(args["robots"] or []),
+    )
+    bar = _Progress(progress, total, "sweep")
+    try:
+        columns = _core._sweep(
+            **args, method=method, threads=_threads(threads), rtol=rtol, atol=atol, progress=bar.callback()
+        )
+    finally:
+        bar.close()
+    return _frame(columns, args["robots"] is not None and len(args["robots"]) > 1)
+
+
+def sweep_chunks(
+    frequency: ArrayLike,
+    phase: ArrayLike,
+    amplitude: ArrayLike = 0.004,
+    cycles: ArrayLike = 1,
+    robot: Any = None,
+    method: str = "cvode",
+    threads: Optional[int] = None,
+    progress: bool = True,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    chunk_size: int = 1_000_000,
+) -> Iterator[pd.DataFrame]:
+    """Like sweep, but yields the grid as consecutive DataFrames of at most `chunk_size` rows.
+
+    Memory stays bounded by one chunk (about 120 bytes per row with the input columns), so a
+    grid of any size can be written out as it runs, e.g. to Parquet. The index is the grid index.
+    """
+    if int(chunk_size) <= 0:
+        raise ValueError(f"chunk_size = {chunk_size}: must be positive")
+    args = _arguments(frequency, phase, amplitude, cycles, robot)
+    total = _core.grid_size(
+        len(args["frequency"]), len(args["phase"]), len(args["amplitude"]), len(args["cycles"]),
+        len(args["robots"] or []),
+    )
+    multi_robot = args["robots"] is not None and len(args["robots"]) > 1
+    bar = _Progress(progress, total, "sweep")
+    try:
+        for first in range(0, total, int(chunk_size)):
+            count = min(int(chunk_size), total - first)
+            bar.offset = first
+            columns = _core._sweep(
+                **args, method=method, threads=_threads(threads), rtol=rtol, atol=atol,
+                progress=bar.callback(), first=first, count=count,
+            )
+            yield _frame(columns, multi_robot)
+    finally:
+        bar.close()
+
+
+def min_amplitude(
+    frequency: ArrayLike,
+    phase: ArrayLike,
+    cycles: ArrayLike = 1,
+    robot: Any = None,
+    resolution: float = 6.25e-6,
+    amplitude_max: float = 0.0064,
+    progress: bool = True,
+    method: str = "cvode",
+    threads: Optional[int] = None,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+) -> pd.DataFrame:
+    """The minimum lift-off amplitude A_min [m] by the experiment's bisection on A.
+
+    For each (cycles, phase, frequency): A = amplitude_max must lift off (else NaN), then the
+    bracket [0, amplitude_max] halves until it is at most `resolution` wide; amplitude_min is
+    its upper end. Returns columns frequency, phase, cycles, amplitude_min, frequency fastest.
+    """
+    if robot is not None and not isinstance(robot, _core.Robot):
+        raise ValueError("robot: min_amplitude takes one Robot or None")
+    f = _values("frequency", frequency)
+    phi = _values("phase", phase)
+    n = _values("cycles", cycles)
+    bar = _Progress(progress, len(f) * len(phi) * len(n), "A_min")
+    try:
+        a_min = _core._min_amplitude(
+            f, phi, n, robot=robot, resolution=resolution, amplitude_max=amplitude_max, method=method,
+            threads=_threads(threads), rtol=rtol, atol=atol, progress=bar.callback(),
+        )
+    finally:
+        bar.close()
+    nf, nphi = len(f), len(phi)
+    index = np.arange(len(a_min))
+    return pd.DataFrame(
+        {
+            "frequency": f[index % nf],
+            "phase": phi[(index // nf) % nphi],
+            "cycles": n[index // (nf * nphi)],
+            "amplitude_min": a_min,
+        }
+    )

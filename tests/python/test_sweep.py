@@ -1,0 +1,109 @@
+"""liftoff.sweep, sweep_chunks and min_amplitude: shapes, order, errors, Ctrl-C."""
+
+import math
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import liftoff
+from liftoff import _core
+from liftoff.sweep import RESULT_COLUMNS
+
+F = np.linspace(4.0, 20.0, 6)
+PHI = np.linspace(0.0, 2 * math.pi, 5, endpoint=False)
+
+
+def test_sweep_is_a_dataframe_in_grid_order():
+    df = liftoff.sweep(F, PHI, amplitude=[0.003, 0.004], progress=False)
+    assert isinstance(df, pd.DataFrame)
+    assert len(df) == 2 * len(F) * len(PHI)
+    assert list(df.columns[:4]) == ["frequency", "phase", "amplitude", "cycles"]
+    assert tuple(df.columns[4:]) == RESULT_COLUMNS
+    assert df["mode"].dtype == "category" and df["status"].dtype == "category"
+    # Phase fastest, then frequency, then amplitude.
+    np.testing.assert_array_equal(df["phase"].to_numpy()[: len(PHI)], PHI)
+    np.testing.assert_array_equal(df["frequency"].to_numpy()[:: len(PHI)][: len(F)], F)
+    assert (df["amplitude"].to_numpy()[: len(F) * len(PHI)] == 0.003).all()
+    for i in (0, 7, 41):
+        row = df.iloc[i]
+        one = liftoff.simulate(row.frequency, row.phase, amplitude=row.amplitude, cycles=row.cycles)
+        assert row.h_max == one.h_max
+        assert row["mode"] == one.mode
+        assert row.status == one.status
+
+
+def test_scalars_and_robot_lists():
+    df = liftoff.sweep(10.0, 1.0, progress=False)
+    assert len(df) == 1
+    robots = [liftoff.Robot(), liftoff.Robot(k=7000.0)]
+    df = liftoff.sweep(10.0, [0.0, 1.0], robot=robots, progress=False)
+    assert list(df["robot"]) == [0, 0, 1, 1]
+    assert df["h_max"].iloc[0] != df["h_max"].iloc[2]
+
+
+def test_columns_come_from_cpp_without_copies():
+    cols = _core._sweep(F, PHI, np.array([0.004]), np.array([1.0]))
+    for name in ("h_max", "steps", "mode"):
+        assert not cols[name].flags.owndata  # a view of the C++ vector, kept alive by a capsule
+        assert cols[name].base is not None
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        (dict(frequency=[], phase=0.0), ["frequency", "empty"]),
+        (dict(frequency=[5.0, np.nan], phase=0.0), ["frequency[1]", "nan"]),
+        (dict(frequency=5.0, phase=[0.0, 1.0, np.inf]), ["phase[2]", "inf"]),
+        (dict(frequency=5.0, phase=0.0, amplitude=[0.001, -1.0]), ["amplitude[1]"]),
+        (dict(frequency=5.0, phase=0.0, threads=-2), ["threads"]),
+    ],
+)
+def test_bad_input_raises_value_error_naming_it(kwargs, words):
+    with pytest.raises(ValueError) as info:
+        liftoff.sweep(progress=False, **kwargs)
+    for word in words:
+        assert word in str(info.value)
+
+
+def test_a_grid_beyond_memory_is_refused_and_chunks_are_bounded():
+    huge = np.full(200_000, 10.0)
+    with pytest.raises(ValueError, match="memory"):
+        liftoff.sweep(huge, huge, progress=False)  # 4e10 cases
+    whole = liftoff.sweep(F, PHI, progress=False)
+    chunks = list(liftoff.sweep_chunks(F, PHI, progress=False, chunk_size=7))
+    assert max(len(c) for c in chunks) == 7
+    joined = pd.concat(chunks)
+    pd.testing.assert_frame_equal(joined, whole)
+
+
+def test_min_amplitude_dataframe():
+    df = liftoff.min_amplitude([2.0, 11.0, 14.0], 0.5 * math.pi, amplitude_max=0.0005, progress=False)
+    assert list(df.columns) == ["frequency", "phase", "cycles", "amplitude_min"]
+    assert math.isnan(df["amplitude_min"].iloc[0])
+    assert 0 < df["amplitude_min"].iloc[1] <= 0.0005
+    with pytest.raises(ValueError, match="frequency\\[1\\]"):
+        liftoff.min_amplitude([5.0, float("nan")], 0.0, progress=False)
+
+
+def test_ctrl_c_stops_a_sweep_within_a_second():
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            # Tens of seconds of work if it were not interrupted.
+            liftoff.sweep(np.linspace(2, 30, 100), np.linspace(0, 6, 100), cycles=10, progress=False)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - start < 1.3
+
+
+def test_progress_false_prints_nothing(capsys):
+    liftoff.sweep(F, PHI, progress=False)
+    captured = capsys.readouterr()
+    assert captured.err == "" and captured.out == ""
