@@ -51,15 +51,17 @@ int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexc
   const sunrealtype* yv = N_VGetArrayPointer(y);
   sunrealtype* dv = N_VGetArrayPointer(ydot);
   dv[0] = yv[1];
-  dv[1] = s.model_->accel(t, yv[0], yv[1], s.phase_);
+  // In the air with the actuator running the integrated state is the centre of mass, whose
+  // motion is ballistic: Adams integrates it exactly, so the flight costs only root checks.
+  dv[1] = s.cm_frame_ ? -s.model_->g : s.model_->accel(t, yv[0], yv[1], s.phase_);
   // A non-finite derivative is recoverable: CVODE retries with a smaller step.
   return std::isfinite(dv[0]) && std::isfinite(dv[1]) ? 0 : 1;
 }
 
 int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) noexcept {
   const auto& s = *static_cast<CvodeSolver*>(self);
-  const sunrealtype* yv = N_VGetArrayPointer(y);
-  const double x = yv[0], v = yv[1];
+  const State st = s.to_physical(t, N_VGetArrayPointer(y));
+  const double x = st.x, v = st.v;
   const Phase p = s.phase_;
   g[kContact] = x;
   g[kVelocity] = v;
@@ -91,15 +93,17 @@ void CvodeSolver::on_error(int, const char*, const char* function, char* msg, vo
   }
 }
 
-State CvodeSolver::current() const {
-  const sunrealtype* yv = N_VGetArrayPointer(y_.get());
-  return State{yv[0], yv[1]};
+State CvodeSolver::to_physical(double t, const sunrealtype* y) const {
+  if (!cm_frame_) return State{y[0], y[1]};
+  const Model& M = *model_;
+  return State{y[0] - M.ma_m * M.xa(t, true), y[1] - M.ma_m * M.xa_dot(t, true)};
 }
+
+State CvodeSolver::current(double t) const { return to_physical(t, N_VGetArrayPointer(y_.get())); }
 
 State CvodeSolver::interpolate(double t) {
   sundials::check(CVodeGetDky(mem_.get(), t, 0, dky_.get()), "CVodeGetDky");
-  const sunrealtype* d = N_VGetArrayPointer(dky_.get());
-  return State{d[0], d[1]};
+  return to_physical(t, N_VGetArrayPointer(dky_.get()));
 }
 
 double CvodeSolver::locate_crossing(double t_root, bool upward) {
@@ -130,10 +134,15 @@ void CvodeSolver::harvest_stats(SolverStats& stats) {
 
 void CvodeSolver::restart(double t, State s) {
   void* mem = mem_.get();
+  const Model& M = *model_;
+  cm_frame_ = !phase_.ground && phase_.running;
   sunrealtype* yv = N_VGetArrayPointer(y_.get());
-  yv[0] = s.x;
-  yv[1] = s.v;
+  yv[0] = cm_frame_ ? s.x + M.ma_m * M.xa(t, true) : s.x;
+  yv[1] = cm_frame_ ? s.v + M.ma_m * M.xa_dot(t, true) : s.v;
   sundials::check(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
+  // Exact ballistic steps would grow without bound; the guards x and v are sinusoids of
+  // frequency f there, so a step of at most 1/16 of a period sees each of their crossings.
+  sundials::check(CVodeSetMaxStep(mem, cm_frame_ ? 1.0 / (16.0 * M.w / (2.0 * M_PI)) : 0.0), "CVodeSetMaxStep");
   // Only this phase's guards, each with the direction that a root just handled cannot repeat:
   // lift-off upward on the ground, touchdown downward in the air; v falls through 0 at maxima
   // of x (ground: a stepped-over hop if x > 0), and both ways in the air (apex, or a dip).
@@ -222,7 +231,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       }
       break;
     }
-    const State s = current();
+    const State s = current(t);
     if (flag == CV_ROOT_RETURN) {
       int info[kRoots] = {0, 0, 0, 0};
       CVodeGetRootInfo(mem_.get(), info);

@@ -32,7 +32,8 @@ class CvodeSolver {
   static void on_error(int code, const char* module, const char* function, char* msg, void* self) noexcept;
 
   void restart(double t, State s);
-  State current() const;
+  State to_physical(double t, const sunrealtype* y) const;
+  State current(double t) const;
   State interpolate(double t);
   double locate_crossing(double t_root, bool upward);
   void harvest_stats(SolverStats& stats);
@@ -49,6 +50,7 @@ class CvodeSolver {
   // The case being integrated, read by the callbacks.
   const Model* model_ = nullptr;
   Phase phase_;
+  bool cm_frame_ = false;  // the state vector holds (x_cm - x_cm0, v_cm): airborne while running
   double t_limit_ = 0.0;
   double segment_start_ = 0.0;
   std::string error_;
