@@ -1,0 +1,39 @@
+"""liftoff: fast, exact hybrid dynamics of a simple jumping robot.
+
+The model is Eq. 1 of Aguilar, Lesov, Wiesenfeld and Goldman, "Lift-off dynamics in a
+simple jumping robot", PRL 2012: a mass-spring robot whose actuator runs N sine cycles
+from rest. The integration is C++ (SUNDIALS CVODE, or closed forms); this package adds
+sweeps as pandas DataFrames, plots and a command-line tool.
+"""
+
+from ._core import (
+    Event,
+    Flight,
+    InvalidArgument,
+    Result,
+    Robot,
+    SolverError,
+    State,
+    Trajectory,
+    __version__,
+    natural_frequency,
+    simulate,
+)
+from .sweep import min_amplitude, sweep, sweep_chunks
+
+__all__ = [
+    "Event",
+    "Flight",
+    "InvalidArgument",
+    "Result",
+    "Robot",
+    "SolverError",
+    "State",
+    "Trajectory",
+    "__version__",
+    "min_amplitude",
+    "natural_frequency",
+    "simulate",
+    "sweep",
+    "sweep_chunks",
+]

@@ -1,0 +1,251 @@
+// Robot, simulate() and the result classes.
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include "bindings.hpp"
+#include "liftoff/error.hpp"
+
+namespace liftoff::python {
+
+namespace {
+
+RobotParams make_robot(double m_a, double m_p, double k, std::optional<double> zeta, std::optional<double> c,
+                       double g, double e) {
+  RobotParams robot;
+  robot.m_a = m_a;
+  robot.m_p = m_p;
+  robot.k = k;
+  // Neither damping parameter given means the paper's zeta; both given is an error.
+  robot.zeta = zeta || c ? zeta : std::optional<double>(0.01);
+  robot.c = c;
+  robot.g = g;
+  robot.e = e;
+  robot.validate();
+  return robot;
+}
+
+std::string robot_repr(const RobotParams& r) {
+  // Python's float repr is the shortest string that round-trips.
+  auto num = [](double x) { return py::repr(py::float_(x)).cast<std::string>(); };
+  return "Robot(m_a=" + num(r.m_a) + ", m_p=" + num(r.m_p) + ", k=" + num(r.k) + (r.c ? ", c=" : ", zeta=") +
+         num(r.c ? *r.c : r.zeta.value_or(0.0)) + ", g=" + num(r.g) + ", e=" + num(r.e) + ")";
+}
+
+/// A read-only numpy view of a column that keeps `owner` (the Python object holding it) alive.
+py::array_t<double> column(const std::vector<double>& values, py::handle owner) {
+  py::array_t<double> array({values.size()}, {sizeof(double)}, values.data(), owner);
+  py::detail::array_proxy(array.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return array;
+}
+
+py::dict flight_dict(const Flight& f) {
+  py::dict d;
+  d["t_liftoff"] = f.t_liftoff;
+  d["v_takeoff"] = f.v_takeoff;
+  d["t_apex"] = f.t_apex;
+  d["apex"] = f.apex;
+  d["t_touchdown"] = f.t_touchdown;
+  return d;
+}
+
+py::dict stats_dict(const SolverStats& s) {
+  py::dict d;
+  d["steps"] = s.steps;
+  d["rhs_evals"] = s.rhs_evals;
+  d["root_evals"] = s.root_evals;
+  d["restarts"] = s.restarts;
+  return d;
+}
+
+const char* kTrajectoryColumns[] = {"t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_ext"};
+
+const std::vector<double>& trajectory_column(const Trajectory& tr, int i) {
+  const std::vector<double>* columns[] = {&tr.t, &tr.x, &tr.v, &tr.x_a, &tr.xa_dot, &tr.xA_dot, &tr.p_def, &tr.p_ext};
+  return *columns[i];
+}
+
+}  // namespace
+
+Method parse_method(const std::string& name) {
+  if (name == "cvode") return Method::cvode;
+  if (name == "exact") return Method::exact;
+  throw InvalidArgument("method = '" + name + "': unknown method (use 'cvode' or 'exact')");
+}
+
+SolverOptions solver_options(const std::string& method, std::optional<double> rtol, std::optional<double> atol) {
+  SolverOptions options;
+  options.method = parse_method(method);
+  if (rtol) options.rtol = *rtol;
+  if (atol) options.atol = *atol;
+  return options;
+}
+
+void bind_core(py::module_& m) {
+  py::class_<RobotParams>(m, "Robot", "Parameters of the mass-spring robot (SI units); defaults are the paper's.")
+      .def(py::init(&make_robot), py::kw_only(), py::arg("m_a") = 1.003, py::arg("m_p") = 0.175,
+           py::arg("k") = 5800.0, py::arg("zeta") = py::none(), py::arg("c") = py::none(),
+           py::arg("g") = 0.276 * 9.81, py::arg("e") = 0.8,
+           "Give the damping as zeta (ratio) or c (N s/m), not both; neither means zeta = 0.01.")
+      .def_property_readonly("m_a", [](const RobotParams& r) { return r.m_a; }, "actuator + bearing mass [kg]")
+      .def_property_readonly("m_p", [](const RobotParams& r) { return r.m_p; }, "thrust-rod mass [kg]")
+      .def_property_readonly("k", [](const RobotParams& r) { return r.k; }, "spring stiffness [N/m]")
+      .def_property_readonly("zeta", &RobotParams::damping_ratio, "damping ratio [-]")
+      .def_property_readonly("c", &RobotParams::damping, "damping coefficient [N s/m]")
+      .def_property_readonly("g", [](const RobotParams& r) { return r.g; }, "effective gravity [m/s^2]")
+      .def_property_readonly("e", [](const RobotParams& r) { return r.e; }, "coefficient of restitution [-]")
+      .def_property_readonly("m", &RobotParams::mass, "total mass [kg]")
+      .def_property_readonly("f0", &RobotParams::natural_frequency, "natural frequency [Hz]")
+      .def("__repr__", &robot_repr)
+      .def(py::pickle(
+          [](const RobotParams& r) {
+            return py::make_tuple(r.m_a, r.m_p, r.k, r.zeta ? py::cast(*r.zeta) : py::none(),
+                                  r.c ? py::cast(*r.c) : py::none(), r.g, r.e);
+          },
+          [](const py::tuple& t) {
+            return make_robot(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
+                              t[3].cast<std::optional<double>>(), t[4].cast<std::optional<double>>(),
+                              t[5].cast<double>(), t[6].cast<double>());
+          }));
+
+  m.def("natural_frequency",
+        [](std::optional<RobotParams> robot) { return robot.value_or(RobotParams{}).natural_frequency(); },
+        py::arg("robot") = py::none(), "Undamped natural frequency f0 = sqrt(k/m)/(2 pi) [Hz].");
+
+  py::class_<State>(m, "State", "Position x [m] and velocity v [m/s] of the rod's bottom.")
+      .def_readonly("x", &State::x)
+      .def_readonly("v", &State::v)
+      .def("__repr__", [](const State& s) { return "State(x=" + std::to_string(s.x) + ", v=" + std::to_string(s.v) + ")"; });
+
+  py::class_<Flight>(m, "Flight", "One flight, from lift-off to touchdown.")
+      .def_readonly("t_liftoff", &Flight::t_liftoff, "lift-off time [s]")
+      .def_readonly("v_takeoff", &Flight::v_takeoff, "rod velocity at lift-off [m/s]")
+      .def_readonly("t_apex", &Flight::t_apex, "time of the highest point [s]")
+      .def_readonly("apex", &Flight::apex, "highest x [m]")
+      .def_readonly("t_touchdown", &Flight::t_touchdown, "touchdown time [s]")
+      .def("to_dict", &flight_dict)
+      .def("__repr__", [](const Flight& f) { return "Flight(" + py::str(flight_dict(f)).cast<std::string>() + ")"; });
+
+  py::class_<Event>(m, "Event", "A hybrid event with the state just before and just after its jump.")
+      .def_property_readonly("kind", [](const Event& e) { return to_string(e.kind); })
+      .def_readonly("t", &Event::t, "time [s]")
+      .def_readonly("before", &Event::before)
+      .def_readonly("after", &Event::after)
+      .def("__repr__", [](const Event& e) {
+        return std::string("Event(") + to_string(e.kind) + ", t=" + std::to_string(e.t) + ")";
+      });
+
+  py::class_<Trajectory> trajectory(m, "Trajectory", "Sampled trajectory; each event adds rows before and after.");
+  for (int i = 0; i < 8; ++i)
+    trajectory.def_property_readonly(kTrajectoryColumns[i], [i](py::object self) {
+      return column(trajectory_column(self.cast<const Trajectory&>(), i), self);
+    });
+  trajectory.def_property_readonly("on_ground", [](py::object self) {
+    const auto& flags = self.cast<const Trajectory&>().on_ground;
+    py::array_t<bool> out(flags.size());
+    auto* data = out.mutable_data();
+    for (std::size_t i = 0; i < flags.size(); ++i) data[i] = flags[i] != 0;
+    return out;
+  });
+  trajectory.def("__len__", &Trajectory::size);
+  trajectory.def(
+      "to_pandas",
+      [](py::object self) {
+        py::dict columns;
+        for (int i = 0; i < 8; ++i) columns[kTrajectoryColumns[i]] = self.attr(kTrajectoryColumns[i]);
+        columns["on_ground"] = self.attr("on_ground");
+        return py::module_::import("pandas").attr("DataFrame")(columns);
+      },
+      "The trajectory as a pandas.DataFrame, one row per sample or event side.");
+
+  py::class_<JumpResult>(m, "Result", "Results of one case (MODEL.md's names and units).")
+      .def_readonly("h_max", &JumpResult::h_max, "highest x reached [m]; 0 if no lift-off")
+      .def_readonly("n_flights", &JumpResult::n_flights, "number of lift-offs")
+      .def_property_readonly("mode", [](const JumpResult& r) { return to_string(r.mode); },
+                             "'none', 'single', 'stutter' or 'multi'")
+      .def_readonly("t_first_liftoff", &JumpResult::t_first_liftoff, "first lift-off time [s]")
+      .def_readonly("t_liftoff", &JumpResult::t_liftoff, "lift-off time of the highest flight [s]")
+      .def_readonly("v_takeoff", &JumpResult::v_takeoff, "rod velocity at that lift-off [m/s]")
+      .def_readonly("flight_time", &JumpResult::flight_time, "air time of the highest flight [s]")
+      .def_readonly("h_tof", &JumpResult::h_tof, "g flight_time^2 / 8 [m]")
+      .def_readonly("peak_power", &JumpResult::peak_power, "max P_def over 0 < t < T [W]")
+      .def_readonly("work", &JumpResult::work, "work of external forces on the centre of mass over [0, T] [J]")
+      .def_readonly("t_end", &JumpResult::t_end, "time the case ended [s]")
+      .def_property_readonly("status", [](const JumpResult& r) { return to_string(r.status); })
+      .def_readonly("message", &JumpResult::message, "why the case failed, when it did")
+      .def_readonly("flights", &JumpResult::flights)
+      .def_readonly("events", &JumpResult::events)
+      .def_property_readonly("stats", [](const JumpResult& r) { return stats_dict(r.stats); })
+      .def_property_readonly(
+          "trajectory",
+          [](py::object self) -> py::object {
+            const auto& r = self.cast<const JumpResult&>();
+            if (r.trajectory.size() == 0) return py::none();
+            // reference_internal semantics: the trajectory keeps its result alive.
+            return py::cast(&r.trajectory, py::return_value_policy::reference_internal, self);
+          },
+          "the sampled Trajectory, or None unless simulate(..., trajectory=True)")
+      .def("to_dict",
+           [](const JumpResult& r) {
+             py::dict d;
+             d["h_max"] = r.h_max;
+             d["n_flights"] = r.n_flights;
+             d["mode"] = to_string(r.mode);
+             d["t_first_liftoff"] = r.t_first_liftoff;
+             d["t_liftoff"] = r.t_liftoff;
+             d["v_takeoff"] = r.v_takeoff;
+             d["flight_time"] = r.flight_time;
+             d["h_tof"] = r.h_tof;
+             d["peak_power"] = r.peak_power;
+             d["work"] = r.work;
+             d["t_end"] = r.t_end;
+             d["status"] = to_string(r.status);
+             d["message"] = r.message;
+             py::list flights;
+             for (const auto& f : r.flights) flights.append(flight_dict(f));
+             d["flights"] = flights;
+             d["stats"] = stats_dict(r.stats);
+             return d;
+           },
+           "The scalar results, flights and stats as a plain dict (JSON-ready apart from NaN).")
+      .def("__repr__", [](const JumpResult& r) {
+        char buffer[200];
+        std::snprintf(buffer, sizeof buffer, "Result(h_max=%.6g m, mode='%s', n_flights=%d, status='%s')", r.h_max,
+                      to_string(r.mode), r.n_flights, to_string(r.status));
+        return std::string(buffer);
+      });
+
+  m.def(
+      "simulate",
+      [](double frequency, double phase, double amplitude, double cycles, std::optional<RobotParams> robot,
+         const std::string& method, std::optional<double> rtol, std::optional<double> atol, bool trajectory,
+         std::optional<double> sample_interval, std::optional<double> time_after_stop) {
+        // 1. Convert everything while holding the GIL.
+        SolverOptions options = solver_options(method, rtol, atol);
+        options.trajectory = trajectory;
+        if (sample_interval) options.sample_interval = *sample_interval;
+        if (time_after_stop) options.time_after_stop = *time_after_stop;
+        Actuation act;
+        act.frequency = frequency;
+        act.phase = phase;
+        act.amplitude = amplitude;
+        act.cycles = cycles;
+        const RobotParams r = robot.value_or(RobotParams{});
+        // 2. Run the core without the GIL; 3. build Python objects after.
+        JumpResult result;
+        {
+          py::gil_scoped_release release;
+          result = simulate(r, act, options);
+        }
+        return result;
+      },
+      py::arg("frequency"), py::arg("phase"), py::arg("amplitude") = 0.004, py::arg("cycles") = 1.0,
+      py::arg("robot") = py::none(), py::arg("method") = "cvode", py::arg("rtol") = py::none(),
+      py::arg("atol") = py::none(), py::arg("trajectory") = false, py::arg("sample_interval") = py::none(),
+      py::arg("time_after_stop") = py::none(),
+      "Simulates one case: frequency [Hz], phase [rad], amplitude [m], cycles N; returns a Result.");
+}
+
+}  // namespace liftoff::python

@@ -1,0 +1,36 @@
+#pragma once
+// Shared pieces of the pybind11 layer: each bind_*.cpp registers one part of liftoff._core.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "liftoff/simulate.hpp"
+
+namespace liftoff::python {
+
+namespace py = pybind11;
+
+/// Registers Robot, simulate, natural_frequency and the result classes.
+void bind_core(py::module_& m);
+/// Registers _sweep, _min_amplitude and their constants (MODES, STATUSES).
+void bind_sweep(py::module_& m);
+
+/// Moves a vector into a numpy array that owns it, without copying the data.
+template <class T>
+py::array_t<T> to_numpy(std::vector<T>&& values) {
+  auto* owned = new std::vector<T>(std::move(values));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>({owned->size()}, {sizeof(T)}, owned->data(), free_when_done);
+}
+
+/// Parses a method name ("cvode" or "exact"); raises ValueError naming the value otherwise.
+Method parse_method(const std::string& name);
+
+/// Builds SolverOptions from Python's optional tolerances; None keeps the defaults.
+SolverOptions solver_options(const std::string& method, std::optional<double> rtol, std::optional<double> atol);
+
+}  // namespace liftoff::python

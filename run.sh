@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# The project's two commands, each doing its own set-up on a new Debian 12 machine as root:
+#   bash run.sh paper   the main job: reproduce the paper's results
+#   bash run.sh test    every test: ctest (C++) and pytest (Python)
+# Both are safe to run twice: installed packages, the venv and the builds are reused.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")"
+ROOT=$PWD
+VENV=$ROOT/.venv
+APT_PACKAGES=(build-essential cmake ninja-build python3 python3-dev python3-venv
+              libsundials-dev libeigen3-dev catch2)
+PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis)
+
+log() { printf '\n== %s\n' "$*"; }
+
+install_apt() {
+  local missing=()
+  for p in "${APT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    log "apt-get install ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+install_python() {
+  if [[ ! -x $VENV/bin/python ]]; then
+    log "python venv at $VENV"
+    python3 -m venv "$VENV"
+  fi
+  # Only ask the registry when something is missing: a second run stays offline and fast.
+  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis" 2>/dev/null; then
+    log "pip install ${PY_PACKAGES[*]}"
+    "$VENV/bin/pip" install -q --upgrade pip
+    "$VENV/bin/pip" install -q "${PY_PACKAGES[@]}"
+  fi
+  log "pip install . (the liftoff package and its C++ extension)"
+  "$VENV/bin/pip" install -q --no-build-isolation --no-deps "$ROOT"
+}
+
+build_cpp() {
+  log "cmake build (core, tests, bench)"
+  cmake -S "$ROOT" -B "$ROOT/build/cpp" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$ROOT/build/cpp"
+}
+
+case "${1:-}" in
+  paper)
+    shift
+    install_apt
+    install_python
+    "$VENV/bin/liftoff" showcase "$@"
+    ;;
+  test)
+    install_apt
+    install_python
+    build_cpp
+    log "ctest"
+    ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j2
+    log "pytest"
+    "$VENV/bin/python" -m pytest -q "$ROOT/tests/python"
+    ;;
+  *)
+    echo "usage: bash run.sh {paper|test}" >&2
+    exit 2
+    ;;
+esac
