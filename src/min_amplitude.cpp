@@ -29,8 +29,12 @@ MinAmplitudeResult min_amplitude_grid(const std::vector<double>& frequencies, co
   MinAmplitudeResult out;
   out.amplitude_min.assign(n, std::numeric_limits<double>::quiet_NaN());
   out.done.assign(n, 0);
-  std::vector<JumpResult> scratch(simulators.size());
-  std::vector<std::size_t> runs(simulators.size(), 0);
+  // Per-worker scratch, cache-line aligned so that workers' per-case writes never share a line.
+  struct alignas(64) Scratch {
+    JumpResult result;
+    std::size_t runs = 0;
+  };
+  std::vector<Scratch> scratch(simulators.size());
   const auto user_cancelled = [&] { return sweep.cancel != nullptr && sweep.cancel->load(std::memory_order_relaxed); };
 
   // One item is one whole bisection: its ~10 cases depend on each other, so they stay on one
@@ -45,9 +49,9 @@ MinAmplitudeResult min_amplitude_grid(const std::vector<double>& frequencies, co
         act.cycles = cycles[i / (frequencies.size() * phases.size())];
         const auto lifts = [&](double amplitude) {
           act.amplitude = amplitude;
-          simulators[worker].run(robot, act, scratch[worker]);
-          ++runs[worker];
-          return scratch[worker].n_flights >= 1;
+          simulators[worker].run(robot, act, scratch[worker].result);
+          ++scratch[worker].runs;
+          return scratch[worker].result.n_flights >= 1;
         };
         if (!lifts(bisection.amplitude_max)) {
           out.done[i] = 1;  // NaN: even the largest amplitude does not lift off
@@ -68,7 +72,7 @@ MinAmplitudeResult min_amplitude_grid(const std::vector<double>& frequencies, co
         out.amplitude_min[i] = hi;
         out.done[i] = 1;
       });
-  for (std::size_t r : runs) out.simulations += r;
+  for (const Scratch& w : scratch) out.simulations += w.runs;
   std::size_t finished = 0;
   for (std::uint8_t d : out.done) finished += d;
   out.cancelled = !complete || finished != n;

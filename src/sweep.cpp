@@ -178,22 +178,26 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
   if (count == 0) return;
   // Per-worker scratch, allocated here and not per case: the JumpResult's vectors keep their
   // capacity, and failed cases' messages are collected privately and merged after the join.
-  std::vector<JumpResult> scratch(simulators.size());
-  std::vector<std::vector<std::pair<std::size_t, std::string>>> messages(simulators.size());
+  // Cache-line aligned so that two workers' per-case writes never share a line.
+  struct alignas(64) Scratch {
+    JumpResult result;
+    std::vector<std::pair<std::size_t, std::string>> messages;
+  };
+  std::vector<Scratch> scratch(simulators.size());
   const bool complete = detail::parallel_for(
       count, simulators.size(), sweep.chunk, sweep, progress_offset, progress_total,
       [&](std::size_t worker, std::size_t row) {
         const std::size_t index = first + row;
         const GridCase c = grid.at(index);
         const RobotParams& r = grid.robots.empty() ? robot : grid.robots[c.robot];
-        JumpResult& result = scratch[worker];
+        JumpResult& result = scratch[worker].result;
         simulators[worker].run(r, c.actuation, result);
         store(result, row, out);
         if (result.status != Status::ok && !result.message.empty())
-          messages[worker].emplace_back(index, result.message);
+          scratch[worker].messages.emplace_back(index, result.message);
       });
-  for (auto& list : messages)
-    for (auto& [index, text] : list) out.messages.emplace(index, std::move(text));
+  for (auto& worker : scratch)
+    for (auto& [index, text] : worker.messages) out.messages.emplace(index, std::move(text));
   std::size_t n = 0;
   for (std::uint8_t d : out.done) n += d;
   out.n_done = n;
