@@ -24,7 +24,7 @@ MinAmplitudeResult min_amplitude_grid(const std::vector<double>& frequencies, co
   grid.validate();
   robot.validate();
   const std::size_t n = grid.size();
-  std::vector<Simulator> simulators = detail::worker_simulators(solver, sweep, n);
+  detail::WorkerSimulators simulators(solver, sweep, n);
 
   MinAmplitudeResult out;
   out.amplitude_min.assign(n, std::numeric_limits<double>::quiet_NaN());

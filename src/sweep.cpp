@@ -172,7 +172,7 @@ namespace {
 // The part shared by run_sweep_range and sweep_chunks: workers' simulators are built once by
 // the caller and reused across ranges. Progress is reported as offset + done of total.
 void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepResult& out, const RobotParams& robot,
-                 std::vector<Simulator>& simulators, const SweepOptions& sweep, std::size_t progress_offset,
+                 detail::WorkerSimulators& simulators, const SweepOptions& sweep, std::size_t progress_offset,
                  std::size_t progress_total) {
   out.reset(first, count);
   if (count == 0) return;
@@ -205,11 +205,11 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
 }
 
 // Validates everything up front, so that no worker throws for bad input.
-std::vector<Simulator> prepare(const Grid& grid, const RobotParams& robot, const SolverOptions& solver,
-                               const SweepOptions& sweep, std::size_t cases) {
+detail::WorkerSimulators prepare(const Grid& grid, const RobotParams& robot, const SolverOptions& solver,
+                                 const SweepOptions& sweep, std::size_t cases) {
   grid.validate();
   if (grid.robots.empty()) robot.validate();
-  return detail::worker_simulators(solver, sweep, cases);
+  return detail::WorkerSimulators(solver, sweep, cases);
 }
 
 }  // namespace
@@ -223,7 +223,7 @@ void run_sweep_range(const Grid& grid, std::size_t first, std::size_t count, Swe
                           std::to_string(count) + ") exceeds the grid's " + std::to_string(n) + " cases");
   sweep.validate();
   check_memory(count, sweep);
-  std::vector<Simulator> simulators = prepare(grid, robot, solver, sweep, count);
+  detail::WorkerSimulators simulators = prepare(grid, robot, solver, sweep, count);
   sweep_range(grid, first, count, out, robot, simulators, sweep, 0, count);
 }
 
@@ -244,7 +244,7 @@ bool sweep_chunks(const Grid& grid, std::size_t cases_per_chunk, const ChunkCons
   const std::size_t n = grid.size();
   const std::size_t per_chunk = std::min(cases_per_chunk, n);
   check_memory(per_chunk, sweep);
-  std::vector<Simulator> simulators = prepare(grid, robot, solver, sweep, per_chunk);
+  detail::WorkerSimulators simulators = prepare(grid, robot, solver, sweep, per_chunk);
   SweepResult chunk;
   for (std::size_t first = 0; first < n; first += per_chunk) {
     const std::size_t count = std::min(per_chunk, n - first);

@@ -1,8 +1,9 @@
 #pragma once
-// One Simulator per worker thread, built on the calling thread before any worker starts.
+// One Simulator per worker thread, each built by the worker that uses it.
 
 #include <algorithm>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "liftoff/simulate.hpp"
@@ -10,20 +11,30 @@
 
 namespace liftoff::detail {
 
-/// Validates the options and builds min(workers, items) simulators (at least one). Built here
-/// rather than in the workers so that a setup error (e.g. "method not available") is thrown
-/// to the caller before any thread starts.
-inline std::vector<Simulator> worker_simulators(const SolverOptions& solver, const SweepOptions& sweep,
-                                                std::size_t items) {
-  sweep.validate();
-  SolverOptions options = solver;
-  if (sweep.method) options.method = *sweep.method;
-  options.validate();
-  const std::size_t workers = std::max<std::size_t>(1, std::min<std::size_t>(sweep.worker_count(), items));
-  std::vector<Simulator> simulators;
-  simulators.reserve(workers);
-  for (std::size_t w = 0; w < workers; ++w) simulators.emplace_back(options);
-  return simulators;
-}
+/// min(workers, items) simulators (at least one), built lazily on first use. Building each on
+/// its worker thread puts its integrator in that thread's malloc arena, so two workers' CVODE
+/// vectors (written every step) never sit side by side on one cache line.
+class WorkerSimulators {
+ public:
+  /// Validates the options (on the calling thread, so bad options throw before any thread starts).
+  WorkerSimulators(const SolverOptions& solver, const SweepOptions& sweep, std::size_t items) {
+    sweep.validate();
+    options_ = solver;
+    if (sweep.method) options_.method = *sweep.method;
+    options_.validate();
+    simulators_.resize(std::max<std::size_t>(1, std::min<std::size_t>(sweep.worker_count(), items)));
+  }
+  /// Number of workers.
+  std::size_t size() const { return simulators_.size(); }
+  /// Worker `w`'s simulator, built on the first call (only worker w may call this).
+  Simulator& operator[](std::size_t w) {
+    if (!simulators_[w]) simulators_[w].emplace(options_);
+    return *simulators_[w];
+  }
+
+ private:
+  SolverOptions options_;
+  std::vector<std::optional<Simulator>> simulators_;
+};
 
 }  // namespace liftoff::detail
