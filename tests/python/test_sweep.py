@@ -107,3 +107,31 @@ def test_progress_false_prints_nothing(capsys):
     liftoff.sweep(F, PHI, progress=False)
     captured = capsys.readouterr()
     assert captured.err == "" and captured.out == ""
+
+
+def _exact_available() -> bool:
+    try:
+        liftoff.simulate(10.0, 0.0, method="exact")
+        return True
+    except ValueError:
+        return False
+
+
+@pytest.mark.skipif(not _exact_available(), reason="the exact method is not built")
+def test_chunked_sweep_runs_in_memory_bounded_by_one_chunk():
+    import resource
+
+    # 480k cases: the whole table would take ~58 MB (120 bytes/row with the inputs); one
+    # 20k-row chunk ~2.4 MB. The peak resident size must grow by far less than the table.
+    f = np.linspace(2.0, 30.0, 800)
+    phi = np.linspace(0.0, 2 * math.pi, 600, endpoint=False)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    rows = 0
+    lifted = 0
+    for chunk in liftoff.sweep_chunks(f, phi, method="exact", progress=False, chunk_size=20_000):
+        rows += len(chunk)
+        lifted += int((chunk["n_flights"] > 0).sum())
+    grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    assert rows == len(f) * len(phi)
+    assert lifted > 0
+    assert grown_mb < 20, f"peak RSS grew by {grown_mb:.1f} MB"
