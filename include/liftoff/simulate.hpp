@@ -26,7 +26,7 @@ enum class CvodeScheme : std::uint8_t {
 struct SolverOptions {
   Method method = Method::cvode;                         ///< which solver
   CvodeScheme scheme = CvodeScheme::adams_fixed_point;   ///< CVODE only: method and nonlinear solver
-  double rtol = 1e-10;                                   ///< CVODE relative tolerance [-]
+  double rtol = 3e-10;                                   ///< CVODE relative tolerance [-]; see README "Accuracy"
   double atol = 1e-12;                                   ///< CVODE absolute tolerance [m, m/s]
   double time_after_stop = 5.0;                          ///< time limit after the actuator stops [s]
   long max_steps = 200000;                               ///< most integrator steps per case

@@ -1,0 +1,144 @@
+// The paper's claims, convergence in rtol, the accuracy targets, and integrator reuse.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core_support.hpp"
+
+using namespace liftoff;
+using namespace liftoff::test;
+
+TEST_CASE("phi = pi/2: the best jump is a stutter jump at f/f0 = 0.72 +/- 0.02", "[paper]") {
+  const Best best = best_over_frequency(M_PI / 2, 0.3, 2.5, 0.005);
+  CHECK(best.ratio == Approx(0.72).margin(0.02));
+  CHECK(best.result.mode == Mode::stutter);
+  CHECK(best.result.h_max / 0.004 >= 7.0);
+  CHECK(best.result.h_max / 0.004 <= 10.0);
+}
+
+TEST_CASE("phi = 3 pi/2: the best jump is a single jump above f0", "[paper]") {
+  const Best best = best_over_frequency(1.5 * M_PI, 0.3, 2.5, 0.005);
+  CHECK(best.ratio > 1.0);
+  CHECK(best.result.mode == Mode::single);
+  CHECK(best.result.h_max / 0.004 >= 7.0);
+  CHECK(best.result.h_max / 0.004 <= 10.0);
+  // Single jumps lift off sooner than stutter jumps (the paper's Fig. 3c).
+  const Best stutter = best_over_frequency(M_PI / 2, 0.3, 2.5, 0.005);
+  CHECK(best.result.t_liftoff < stutter.result.t_liftoff);
+}
+
+TEST_CASE("results converge as rtol shrinks", "[accuracy]") {
+  const RobotParams robot;
+  const double f0 = robot.natural_frequency();
+  for (const auto& act : {drive(0.72 * f0, M_PI / 2), drive(1.54 * f0, 1.5 * M_PI), drive(3.3, 2.0)}) {
+    const JumpResult ref = simulate(robot, act, reference_options());
+    double previous = 1.0;
+    for (const double rtol : {1e-6, 1e-8, 1e-10}) {
+      SolverOptions o;
+      o.rtol = rtol;
+      o.atol = rtol * 1e-3;
+      const JumpResult r = simulate(robot, act, o);
+      REQUIRE(r.mode == ref.mode);
+      const double err = std::fabs(r.h_max - ref.h_max) / ref.h_max;
+      CHECK(err < previous);
+      CHECK(err < 100 * rtol);
+      previous = err;
+    }
+  }
+}
+
+namespace {
+
+// Relative h_max errors over a third of the paper grid against the tight reference.
+std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, double* worst_t_liftoff) {
+  const RobotParams robot;
+  Simulator sim(options), ref(reference_options());
+  JumpResult r, rr;
+  std::vector<double> errors;
+  *mismatches = 0;
+  *worst_t_liftoff = 0.0;
+  for (int i = 0; i < 112; i += 3) {
+    for (int j = 0; j < 60; j += 2) {
+      const Actuation act = drive(paper_frequency(i), paper_phase(j));
+      sim.run(robot, act, r);
+      ref.run(robot, act, rr);
+      if (r.mode != rr.mode || r.n_flights != rr.n_flights) ++*mismatches;
+      if (rr.h_max > 0.0) errors.push_back(std::fabs(r.h_max - rr.h_max) / rr.h_max);
+      if (rr.n_flights > 0) *worst_t_liftoff = std::max(*worst_t_liftoff, std::fabs(r.t_liftoff - rr.t_liftoff));
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  return errors;
+}
+
+}  // namespace
+
+TEST_CASE("default tolerances: h_max within 1e-6, modes and lift-off times right", "[accuracy]") {
+  int mismatches = 0;
+  double dt = 0.0;
+  const std::vector<double> errors = grid_errors(SolverOptions{}, &mismatches, &dt);
+  REQUIRE(errors.size() > 800);
+  CHECK(mismatches == 0);
+  CHECK(errors.back() <= 1e-6);
+  CHECK(dt <= 1e-8);  // lift-off times to 10 ns (the experiment resolved 1 ms)
+}
+
+TEST_CASE("rtol = 1e-10: h_max within 1e-8 for 95% of cases, all within 1e-6", "[accuracy]") {
+  // The worst cases are micro-hops (an apex of micrometres after a near-tangent lift-off) and
+  // near-grazing contacts, which amplify state errors (see README, "Accuracy").
+  SolverOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
+  int mismatches = 0;
+  double dt = 0.0;
+  const std::vector<double> errors = grid_errors(o, &mismatches, &dt);
+  CHECK(mismatches == 0);
+  const std::size_t n = errors.size();
+  INFO("median " << errors[n / 2] << ", p95 " << errors[n * 95 / 100] << ", p99 " << errors[n * 99 / 100]
+                 << ", max " << errors.back());
+  CHECK(errors[n / 2] <= 1e-9);
+  CHECK(errors[n * 95 / 100] <= 1e-8);
+  CHECK(errors.back() <= 1e-6);
+  CHECK(dt <= 1e-9);
+  WARN("rtol 1e-10 h_max error: median " << errors[n / 2] << ", p95 " << errors[n * 95 / 100] << ", p99 "
+                                         << errors[n * 99 / 100] << ", max " << errors.back());
+}
+
+TEST_CASE("a reused simulator gives bit-identical results to fresh ones", "[reuse]") {
+  const RobotParams robot;
+  SolverOptions o;
+  o.trajectory = true;
+  Simulator reused(o);
+  JumpResult r;
+  for (int i = 0; i < 112; i += 11) {
+    for (int j = 0; j < 60; j += 7) {
+      const Actuation act = drive(paper_frequency(i), paper_phase(j));
+      reused.run(robot, act, r);
+      const JumpResult fresh = simulate(robot, act, o);
+      CHECK(r.h_max == fresh.h_max);
+      CHECK((r.t_liftoff == fresh.t_liftoff || (std::isnan(r.t_liftoff) && std::isnan(fresh.t_liftoff))));
+      CHECK(r.peak_power == fresh.peak_power);
+      CHECK(r.n_flights == fresh.n_flights);
+      CHECK(r.events.size() == fresh.events.size());
+      CHECK(r.trajectory.x == fresh.trajectory.x);
+      CHECK(r.stats.steps == fresh.stats.steps);
+    }
+  }
+}
+
+TEST_CASE("the BDF + dense scheme agrees with Adams", "[accuracy]") {
+  const RobotParams robot;
+  SolverOptions bdf;
+  bdf.scheme = CvodeScheme::bdf_newton_dense;
+  bdf.rtol = 1e-11;
+  bdf.atol = 1e-14;
+  const double f0 = robot.natural_frequency();
+  for (const auto& act : {drive(0.72 * f0, M_PI / 2), drive(1.54 * f0, 1.5 * M_PI)}) {
+    const JumpResult a = simulate(robot, act, reference_options());
+    const JumpResult b = simulate(robot, act, bdf);
+    CHECK(b.mode == a.mode);
+    CHECK(b.h_max == Approx(a.h_max).epsilon(1e-7));
+  }
+}
