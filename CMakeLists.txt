@@ -17,6 +17,7 @@ add_library(liftoff_core
   src/actuation.cpp
   src/check.cpp
   src/cvode_solver.cpp
+  src/exact_solver.cpp
   src/recorder.cpp
   src/result.cpp
   src/robot.cpp

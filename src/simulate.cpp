@@ -5,6 +5,7 @@
 
 #include "check.hpp"
 #include "cvode_solver.hpp"
+#include "exact_solver.hpp"
 #include "liftoff/error.hpp"
 #include "model.hpp"
 
@@ -32,12 +33,14 @@ void SolverOptions::validate() const {
 struct Simulator::Impl {
   SolverOptions options;
   std::unique_ptr<detail::CvodeSolver> cvode;
+  std::unique_ptr<detail::ExactSolver> exact;
 };
 
 Simulator::Simulator(const SolverOptions& options) : impl_(std::make_unique<Impl>()) {
   options.validate();
   impl_->options = options;
   if (options.method == Method::cvode) impl_->cvode = std::make_unique<detail::CvodeSolver>(options);
+  if (options.method == Method::exact) impl_->exact = std::make_unique<detail::ExactSolver>(options);
 }
 
 Simulator::~Simulator() = default;
@@ -59,7 +62,7 @@ void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpRe
   }
   switch (impl_->options.method) {
     case Method::cvode: impl_->cvode->run(model, out); break;
-    case Method::exact: throw InvalidArgument("method = exact: not available in this build");
+    case Method::exact: impl_->exact->run(model, out); break;
   }
 }
 

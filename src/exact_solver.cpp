@@ -1,0 +1,674 @@
+#include "exact_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "recorder.hpp"
+
+// Root isolation, in brief. Every tracked function f (x for contact, v for apexes, dP_def/dt for
+// power maxima) is advanced by steps h over which a bound b >= |f''| proves that f keeps its sign:
+// |f(t+s)| >= |f| - |f'| s - b s^2 / 2 > 0 for 0 < s < h. Such steps converge quadratically onto a
+// transversal root from its own side; once Newton's step from there is certain to within
+// kNewtonTol, one Newton step with a small overshoot lands just past the root, and the sign change
+// it produces is the event. The bounds come from the closed forms (derivatives from Eq. 1 itself
+// and a Gronwall bound over the step), so no crossing can hide inside a step.
+//
+// Grazing rule. A crossing is reported when f is found on the other side of 0 (x >= 0 on the
+// ground, x <= 0 in the air) at an evaluated point. Steps never go below kStepFloor = 1e-14 s, so
+// an excursion across 0 that lasts less than that (at most b kStepFloor^2 / 8 ~ 1e-26 m deep) may
+// be missed; a tangency that reaches exactly 0.0 counts as a crossing. Everything else is resolved.
+
+namespace liftoff::detail {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kStepFloor = 1e-14;  // [s] smallest step, so that a tangency cannot stall the stepping
+constexpr double kNewtonTol = 1e-17;  // [s] Newton's predicted error below which its step is taken
+constexpr double kTwoPi = 2.0 * M_PI;
+
+// Minimal complex arithmetic: std::complex's operator* calls __muldc3 (inf/NaN recovery) unless
+// -ffast-math, which costs more than the rest of an evaluation.
+struct Cx {
+  double re, im;
+};
+inline Cx operator+(Cx a, Cx b) { return {a.re + b.re, a.im + b.im}; }
+inline Cx operator-(Cx a, Cx b) { return {a.re - b.re, a.im - b.im}; }
+inline Cx operator*(Cx a, Cx b) { return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; }
+inline Cx operator*(double s, Cx a) { return {s * a.re, s * a.im}; }
+inline Cx conj(Cx a) { return {a.re, -a.im}; }
+inline Cx inverse(Cx a) {
+  const double d = a.re * a.re + a.im * a.im;
+  return {a.re / d, -a.im / d};
+}
+inline Cx expi(double x) { return {std::cos(x), std::sin(x)}; }
+// Imaginary part of a product, without forming the real part.
+inline double im_mul(Cx a, Cx b) { return a.re * b.im + a.im * b.re; }
+
+// phi1(z) = (e^z - 1) / z by its Taylor series; used for |z| < 1/2, where 18 terms reach 1e-17.
+inline Cx phi1(Cx z) {
+  Cx r{1.0, 0.0};
+  for (int k = 18; k >= 2; --k) r = Cx{1.0, 0.0} + (1.0 / k) * (z * r);
+  return r;
+}
+
+// Largest h over which f keeps its sign when |f''| <= b on the step: the first root of the
+// worst-case parabola |f| + f' sign(f) h - b h^2 / 2, in the form without cancellation.
+inline double safe_step(double F, double dF, double b) {
+  // F >= 0 is the distance to the root, dF its rate of change (negative: approaching).
+  const double S = std::sqrt(dF * dF + 2.0 * b * F);
+  if (dF >= 0.0) return b > 0.0 ? (dF + S) / b : kInf;
+  return 2.0 * F / (S - dF);
+}
+
+// A proposed step for one tracked function: how far, and whether it is the final Newton step.
+struct Step {
+  double h = kInf;
+  bool newton = false;
+};
+
+// Step for a function whose "no event" side is F > 0 (F = sign * f): the safe step, or, once
+// Newton's prediction is certain to kNewtonTol, Newton's step plus twice its error bound and an
+// ulp, which lands on the far side of the root.
+inline Step root_step(double t, double F, double dF, double b) {
+  const double h = safe_step(std::fmax(F, 0.0), dF, b);
+  if (!(F > 0.0) || !(dF < 0.0)) return {h, false};
+  const double n = F / -dF;  // >= h: the worst-case parabola lies below the tangent
+  const double err = 0.5 * b * n * n / -dF;
+  if (!(err <= kNewtonTol)) return {h, false};
+  return {n + 2.0 * err + 4.5e-16 * std::fmax(1.0, t + n), true};
+}
+
+// Step for a contact function at an event restart, where it starts at exactly 0 with zero slope
+// (a landing with e = 0, or a lift-off at rest): curvature d2F > 0 towards the safe side and
+// |F'''| <= b3 keep F >= d2F h^2 / 4 > 0 up to h = 1.5 d2F / b3, far beyond round-off.
+inline Step contact_step(double t, double F, double dF, double b, double d2F, double b3) {
+  if (F == 0.0 && dF == 0.0 && d2F > 0.0) return {b3 > 0.0 ? 1.5 * d2F / b3 : kInf, false};
+  return root_step(t, F, dF, b);
+}
+
+// Position, velocity and the forcing angle's sine and cosine at one time.
+struct Point {
+  double t, x, v, s, c;
+  State state() const { return State{x, v}; }
+};
+
+// Damping regimes of the ground oscillator u'' + 2 sigma u' + w0^2 u = F sin(theta).
+enum class Regime { light, under, critical, over };
+
+// The ground closed form's constants for one case (x = x_eq + u; the forcing F sin(w t + phi)).
+struct GroundConstants {
+  double sigma, w0, w0sq, wd = 0.0, kappa = 0.0, F, w, phi, x_eq;
+  Regime regime;
+  // Light damping (zeta < 1/2): the forced response through the poles lambda, conj(lambda).
+  Cx lam{0, 0}, d1{0, 0}, inv_d1{0, 0}, inv_d2{0, 0}, inv_2iwd{0, 0};
+  // Heavier damping: the steady-state amplitude X = F / (w0^2 - w^2 + 2 i sigma w).
+  Cx X{0, 0};
+
+  explicit GroundConstants(const Model& M)
+      : sigma(0.5 * M.c_m), w0(std::sqrt(M.k_m)), w0sq(M.k_m), F(M.ma_m * M.A * M.w * M.w), w(M.w),
+        phi(M.phi), x_eq(-M.g / M.k_m) {
+    const double zeta = sigma / w0;
+    if (zeta < 0.5) regime = Regime::light;
+    else if (zeta < 1.0) regime = Regime::under;
+    else if (zeta == 1.0) regime = Regime::critical;
+    else regime = Regime::over;
+    // (w0 - sigma)(w0 + sigma) rather than w0^2 - sigma^2: no cancellation near zeta = 1.
+    if (regime == Regime::light || regime == Regime::under) wd = std::sqrt((w0 - sigma) * (w0 + sigma));
+    if (regime == Regime::over) kappa = std::sqrt((sigma - w0) * (sigma + w0));
+    // zeta = 1 given as such may round to either side with wd or kappa exactly 0: critical then.
+    if ((regime == Regime::under && wd == 0.0) || (regime == Regime::over && kappa == 0.0)) regime = Regime::critical;
+    if (regime == Regime::light) {
+      lam = {-sigma, wd};
+      d1 = {sigma, w - wd};  // i w - lambda: zero at exact resonance without damping
+      if (d1.re != 0.0 || d1.im != 0.0) inv_d1 = inverse(d1);
+      inv_d2 = inverse(Cx{sigma, w + wd});  // i w - conj(lambda): never small
+      inv_2iwd = inverse(Cx{0.0, 2.0 * wd});
+    } else {
+      X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
+    }
+  }
+
+  // e^{-sigma tau} cos(wd tau) and e^{-sigma tau} sin(wd tau) / wd, continued to zeta >= 1.
+  void homogeneous(double tau, Cx el, double& EC, double& ES) const {
+    switch (regime) {
+      case Regime::light:
+      case Regime::under:
+        EC = el.re;
+        ES = el.im / wd;  // sin is relatively accurate, so ES stays accurate as wd -> 0
+        return;
+      case Regime::critical: {
+        const double e = std::exp(-sigma * tau);
+        EC = e;
+        ES = tau * e;
+        return;
+      }
+      case Regime::over: {
+        const double kt = kappa * tau;
+        if (kt < 1.0) {
+          const double e = std::exp(-sigma * tau);
+          EC = e * std::cosh(kt);
+          ES = e * std::sinh(kt) / kappa;
+        } else {
+          // Split the growing and decaying modes so that cosh cannot overflow; sigma - kappa is
+          // formed as w0^2 / (sigma + kappa) to avoid cancellation.
+          const double p = std::exp(-w0sq / (sigma + kappa) * tau), q = std::exp(-(sigma + kappa) * tau);
+          EC = 0.5 * (p + q);
+          ES = 0.5 * (p - q) / kappa;
+        }
+        return;
+      }
+    }
+  }
+};
+
+// One ground segment from (t0, x0, v0), driven (running) or free: x(t) in closed form.
+class GroundSegment {
+ public:
+  GroundSegment(const GroundConstants& C, double t0, State s0, bool running)
+      : C_(C), t0_(t0), u0_(s0.x - C.x_eq), v0_(s0.v), running_(running && C.F != 0.0) {
+    if (running) eth0_ = expi(C.w * t0 + C.phi);
+    if (running_ && C.regime != Regime::light) {
+      const Cx Xe = C.X * eth0_;
+      us0_ = Xe.im;
+      vs0_ = C.w * Xe.re;
+    }
+  }
+
+  /// The state at t >= t0, with the forcing angle's sine and cosine.
+  Point at(double t) const {
+    const GroundConstants& C = C_;
+    const double tau = t - t0_;
+    Cx el{0, 0};
+    if (C.regime == Regime::light || C.regime == Regime::under) el = std::exp(-C.sigma * tau) * expi(C.wd * tau);
+    double EC = 0.0, ES = 0.0;
+    C.homogeneous(tau, el, EC, ES);
+    Point p{t, 0, 0, eth0_.im, eth0_.re};
+    double u0 = u0_, v0 = v0_, uf = 0.0, vf = 0.0;
+    if (running_) {
+      const Cx ew = expi(C.w * tau);
+      const Cx eth = eth0_ * ew;
+      p.s = eth.im;
+      p.c = eth.re;
+      if (C.regime == Regime::light) {
+        forced_light(tau, el, ew, uf, vf);
+      } else {
+        // Steady state plus the transient that matches the initial state (no resonance here:
+        // with zeta >= 1/2 the steady amplitude is at most about F / w0^2).
+        const Cx Xe = C.X * eth;
+        uf = Xe.im;
+        vf = C.w * Xe.re;
+        u0 -= us0_;
+        v0 -= vs0_;
+      }
+    }
+    p.x = C.x_eq + EC * u0 + ES * (v0 + C.sigma * u0) + uf;
+    p.v = EC * v0 - ES * (C.sigma * v0 + C.w0sq * u0) + vf;
+    return p;
+  }
+
+  /// The initial state as a Point (exact, no evaluation).
+  Point start() const { return Point{t0_, u0_ + C_.x_eq, v0_, eth0_.im, eth0_.re}; }
+  /// Position relative to equilibrium and velocity at the start.
+  double u0() const { return u0_; }
+  double v0() const { return v0_; }
+
+ private:
+  // Response from rest to F sin(theta0 + w tau): F Im[e^{i theta0} G], G the second divided
+  // difference of e^{z tau} over {i w, lambda, conj(lambda)}. The part at (i w, lambda) is
+  // (e^{i w tau} - e^{lambda tau}) / (i w - lambda), evaluated as e^{lambda tau} tau phi1((i w -
+  // lambda) tau) when that difference is small, so resonance (zeta = 0, f = f0: tau e^{lambda tau},
+  // the t sin t solution) and its neighbourhood lose no digits.
+  void forced_light(double tau, Cx el, Cx ew, double& uf, double& vf) const {
+    const GroundConstants& C = C_;
+    const Cx z = tau * C.d1;
+    const Cx D1 = (z.re * z.re + z.im * z.im < 0.25) ? el * (tau * phi1(z)) : (ew - el) * C.inv_d1;
+    const Cx D2 = (ew - conj(el)) * C.inv_d2;
+    const Cx G = (D1 - D2) * C.inv_2iwd;
+    const Cx Gp = (C.lam * D1 - conj(C.lam) * D2) * C.inv_2iwd;
+    uf = C.F * im_mul(eth0_, G);
+    vf = C.F * im_mul(eth0_, Gp);
+  }
+
+  const GroundConstants& C_;
+  double t0_, u0_, v0_;
+  bool running_;
+  Cx eth0_{1.0, 0.0};
+  double us0_ = 0.0, vs0_ = 0.0;
+};
+
+// One airborne segment with the actuator running: ballistic plus the actuator's reaction.
+class AirSegment {
+ public:
+  AirSegment(const Model& M, double t0, State s0)
+      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v), s0_(std::sin(M.w * t0 + M.phi)), c0_(std::cos(M.w * t0 + M.phi)),
+        xa0_(M.A * s0_), xa1_(M.A * M.w * c0_) {}
+
+  /// The state at t >= t0: x = x0 + v0 tau - g tau^2 / 2 - (m_a/m)(x_a(t) - x_a(t0) - x_a'(t0) tau).
+  Point at(double t) const {
+    const Model& M = M_;
+    const double tau = t - t0_, wt = M.w * tau;
+    // The actuator term by angle addition around theta0, with 1 - cos and sin(wt) - wt formed
+    // without cancellation: it stays accurate relative to its own size as tau -> 0, so a contact
+    // restart at x = 0 does not see round-off of x_a as motion.
+    const double sh = std::sin(0.5 * wt), ch = std::cos(0.5 * wt);
+    const double one_minus_cos = 2.0 * sh * sh, sin_wt = 2.0 * sh * ch;
+    double sin_minus = sin_wt - wt;  // sin(wt) - wt
+    if (std::fabs(wt) < 0.5) {
+      const double w2 = wt * wt;
+      sin_minus = -wt * w2 / 6.0 *
+                  (1.0 - w2 / 20.0 * (1.0 - w2 / 42.0 * (1.0 - w2 / 72.0 * (1.0 - w2 / 110.0 * (1.0 - w2 / 156.0)))));
+    }
+    const double dxa = M.A * (-s0_ * one_minus_cos + c0_ * sin_minus);     // x_a(t) - x_a(t0) - x_a'(t0) tau
+    const double dva = M.A * M.w * (-c0_ * one_minus_cos - s0_ * sin_wt);  // x_a'(t) - x_a'(t0)
+    const double x = x0_ + v0_ * tau - 0.5 * M.g * tau * tau - M.ma_m * dxa;
+    const double v = v0_ - M.g * tau - M.ma_m * dva;
+    const double s = s0_ * (1.0 - one_minus_cos) + c0_ * sin_wt, c = c0_ * (1.0 - one_minus_cos) - s0_ * sin_wt;
+    return Point{t, x, v, s, c};
+  }
+  /// The initial state as a Point.
+  Point start() const { return Point{t0_, x0_, v0_, s0_, c0_}; }
+
+ private:
+  const Model& M_;
+  double t0_, x0_, v0_, s0_, c0_, xa0_, xa1_;
+};
+
+// Derivatives d[k] = x^(k) (d[0] = x - x_eq on the ground) at a point, and bounds D[k] on them
+// over the coming step; the same for the actuator (xa, XA). P_def and its derivatives follow.
+struct Jet {
+  double d[6], D[6], xa[6], XA[6];
+
+  // P_def = m_p x'' x' + m_a x_A'' x_A' and its first two derivatives (Leibniz), exact at the point.
+  void power(const Model& M, double& P, double& P1, double& P2) const {
+    double e[5];
+    for (int k = 1; k < 5; ++k) e[k] = d[k] + xa[k];
+    P = M.m_p * d[2] * d[1] + M.m_a * e[2] * e[1];
+    P1 = M.m_p * (d[3] * d[1] + d[2] * d[2]) + M.m_a * (e[3] * e[1] + e[2] * e[2]);
+    P2 = M.m_p * (d[4] * d[1] + 3.0 * d[2] * d[3]) + M.m_a * (e[4] * e[1] + 3.0 * e[2] * e[3]);
+  }
+  // Bounds on |P_def''| and |P_def'''| over the step, from the bounds on each factor.
+  void power_bounds(const Model& M, double& B2, double& B3) const {
+    double E[6];
+    for (int k = 1; k < 6; ++k) E[k] = D[k] + XA[k];
+    B2 = M.m_p * (D[4] * D[1] + 3.0 * D[2] * D[3]) + M.m_a * (E[4] * E[1] + 3.0 * E[2] * E[3]);
+    B3 = M.m_p * (D[5] * D[1] + 4.0 * D[4] * D[2] + 3.0 * D[3] * D[3]) +
+         M.m_a * (E[5] * E[1] + 4.0 * E[4] * E[2] + 3.0 * E[3] * E[3]);
+  }
+};
+
+// Actuator derivatives x_a^(k) = A w^k sin(theta + k pi/2) and their bounds A w^k.
+void actuator_jet(const Model& M, double s, double c, Jet& j) {
+  double awk = M.A;
+  const double sk[4] = {s, c, -s, -c};
+  for (int k = 0; k < 6; ++k) {
+    j.xa[k] = awk * sk[k % 4];
+    j.XA[k] = awk;
+    awk *= M.w;
+  }
+}
+
+// Ground derivatives while running: Eq. 1 differentiated, d[k+2] = F w^k sin(theta + k pi/2)
+// - 2 sigma d[k+1] - w0^2 d[k].
+void ground_derivatives(const Model& M, const GroundConstants& C, const Point& p, Jet& j) {
+  actuator_jet(M, p.s, p.c, j);
+  const double sk[4] = {p.s, p.c, -p.s, -p.c};
+  j.d[0] = p.x - C.x_eq;
+  j.d[1] = p.v;
+  double fwk = C.F;
+  for (int k = 0; k < 4; ++k) {
+    j.d[k + 2] = fwk * sk[k] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
+    fwk *= C.w;
+  }
+}
+
+// Bounds on |x^(k)| over [t, t + H] by Gronwall: the pair Y_k = (w0 d[k], d[k+1]) obeys
+// Y_k' = S Y_k + (0, forcing^(k)) with S dissipative (Y.S Y = -2 sigma d[k+1]^2 <= 0), so
+// |Y_k(s)| <= |Y_k(t)| + F w^k H for any damping, resonance included.
+void ground_bounds(const GroundConstants& C, double H, Jet& j) {
+  double N[5], fwk = C.F;
+  for (int k = 0; k < 5; ++k) {
+    N[k] = std::sqrt(C.w0sq * j.d[k] * j.d[k] + j.d[k + 1] * j.d[k + 1]) + fwk * H;
+    fwk *= C.w;
+  }
+  j.D[0] = N[0] / C.w0;
+  for (int k = 1; k < 5; ++k) j.D[k] = std::fmin(N[k - 1], N[k] / C.w0);
+  j.D[5] = N[4];
+}
+
+// Samples the rows due strictly before t_end (a row at an event's time is the event's own).
+template <class Seg>
+void sample_before(Recorder& rec, double t_end, Phase p, const Seg& seg) {
+  if (!rec.sampling()) return;
+  for (double ts = rec.next_sample_time(); ts < t_end; ts = rec.next_sample_time())
+    rec.sample(ts, seg.at(ts).state(), p);
+}
+
+// The extrema of a free ground segment: v = 0 at tau = first + n * period (period infinite
+// when there is at most one, for zeta >= 1).
+struct VelocityZeros {
+  double first = kInf, period = kInf;
+};
+
+VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0) {
+  // v(tau) = e^{-sigma tau} [v0 C(tau) - B S(tau)], C = cos, S = sin(wd tau)/wd continued.
+  const double B = C.sigma * v0 + C.w0sq * u0;
+  VelocityZeros z;
+  switch (C.regime) {
+    case Regime::light:
+    case Regime::under: {
+      // tan(wd tau) = v0 wd / B; atan2 keeps the small-wd limit tau -> v0 / B accurate.
+      double angle = std::atan2(v0 * C.wd, B);
+      if (!(angle > 0.0)) angle += M_PI;
+      z.period = M_PI / C.wd;
+      z.first = angle / C.wd;
+      return z;
+    }
+    case Regime::critical: {
+      const double tau = v0 / B;
+      if (tau > 0.0 && std::isfinite(tau)) z.first = tau;
+      return z;
+    }
+    case Regime::over: {
+      const double r = v0 * C.kappa / B;  // tanh(kappa tau) = r
+      if (r > 0.0 && r < 1.0) z.first = std::atanh(r) / C.kappa;
+      return z;
+    }
+  }
+  return z;
+}
+
+// How a segment ended.
+enum class End { liftoff, touchdown, stop, energy, time_limit, event_limit, step_limit };
+
+// The end of a segment: when, and the state there (before any jump).
+struct Outcome {
+  End end;
+  double t;
+  State s;
+};
+
+// One case: the event loop of CvodeSolver::run, on closed-form segments.
+class Case {
+ public:
+  Case(const Model& M, const SolverOptions& o, JumpResult& out)
+      : M_(M), o_(o), out_(out), rec_(M, o, out), C_(M), t_limit_(M.T + o.time_after_stop),
+        // The Gronwall bounds grow with the horizon: an eighth of the faster period keeps them tight.
+        h_cap_(0.125 * kTwoPi / std::fmax(M.w, std::sqrt(M.k_m))) {}
+
+  /// Runs the case from the start impulse to its end.
+  void run();
+
+ private:
+  Outcome ground_running(double t0, State s0);
+  Outcome air_running(double t0, State s0);
+  Outcome ground_stopped(double t0, State s0);
+  void air_power_maxima(const AirSegment& seg, double ta, double tb);
+  bool lift_off(double t, State s, Phase& phase);
+  template <class F>
+  double polish_increasing(double lo, double hi, F&& f);
+  // Closed-form evaluations are the unit of work, bounded by max_steps like CVODE's steps.
+  bool over_steps() { return ++evals_ > o_.max_steps; }
+
+  const Model& M_;
+  const SolverOptions& o_;
+  JumpResult& out_;
+  Recorder rec_;
+  GroundConstants C_;
+  double t_limit_, h_cap_;
+  long evals_ = 0;
+};
+
+Outcome Case::ground_running(double t0, State s0) {
+  const Model& M = M_;
+  const GroundSegment seg(C_, t0, s0, true);
+  const Phase phase{true, true};
+  Point p = seg.start();
+  Jet j;
+  ground_derivatives(M, C_, p, j);
+  double P, P1, P2;
+  j.power(M, P, P1, P2);
+  while (true) {
+    const double rest = M.T - p.t;
+    const double H = std::fmin(h_cap_, rest);
+    ground_bounds(C_, H, j);
+    double B2, B3;
+    j.power_bounds(M, B2, B3);
+    // Lift-off: the safe side is x < 0.
+    const Step sx = contact_step(p.t, -p.x, -p.v, j.D[2], -j.d[2], j.D[3]);
+    // Power maxima are zeros of P_def'; a step is also safe for them when P_def provably stays
+    // below the best candidate so far, since no maximum inside it could then matter.
+    const double sp = (P1 > 0.0 || (P1 == 0.0 && P2 >= 0.0)) ? 1.0 : -1.0;
+    const Step sw = root_step(p.t, sp * P1, sp * P2, B3);
+    const double best = out_.peak_power;
+    const double h_level = P < best ? safe_step(best - P, -P1, B2) : 0.0;
+    const double hw = std::fmax(sw.h, h_level);
+    double h = std::fmin(std::fmin(sx.h, hw), H);
+    // The floor keeps a tangency from stalling the stepping; a final Newton step needs none.
+    const bool newton = (h == sx.h && sx.newton) || (h == sw.h && sw.newton);
+    if (h < kStepFloor && !newton) h = kStepFloor;
+    h = std::fmin(h, rest);
+    const double t_new = h >= rest ? M.T : p.t + h;
+    if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
+    const Point q = seg.at(t_new);
+    sample_before(rec_, t_new, phase, seg);
+    // Unless the step honoured P''s own bound (or was the floor), P' may have changed sign twice.
+    const bool power_tracked = h <= std::fmax(sw.h, kStepFloor);
+    ground_derivatives(M, C_, q, j);
+    j.power(M, P, P1, P2);
+    // Power first, in CVODE's order of root reports.
+    if (power_tracked && sp > 0.0 && P1 <= 0.0) rec_.power_max(q.t, q.state(), phase);
+    if (q.x > 0.0) return Outcome{End::liftoff, q.t, State{0.0, q.v}};
+    if (t_new == M.T) return Outcome{End::stop, M.T, q.state()};
+    p = q;
+  }
+}
+
+Outcome Case::air_running(double t0, State s0) {
+  const Model& M = M_;
+  const AirSegment seg(M, t0, s0);
+  const Phase phase{false, true};
+  const double F = M.ma_m * M.A * M.w * M.w;
+  const double bx = M.g + F, bv = F * M.w;  // |x''| and |x'''| in the air
+  Point p = seg.start();
+  Outcome o{End::stop, M.T, p.state()};
+  while (true) {
+    const double rest = M.T - p.t;
+    const double a = -M.g + F * p.s;
+    // Touchdown: the safe side is x > 0. Apexes: zeros of v (both ways, only downward ones count).
+    const Step sx = contact_step(p.t, p.x, p.v, bx, a, bv);
+    const double sv = (p.v > 0.0 || (p.v == 0.0 && a > 0.0)) ? 1.0 : -1.0;
+    const Step svs = root_step(p.t, sv * p.v, sv * a, bv);
+    double h = std::fmin(sx.h, svs.h);
+    const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
+    if (h < kStepFloor && !newton) h = kStepFloor;
+    h = std::fmin(h, rest);
+    const double t_new = h >= rest ? M.T : p.t + h;
+    if (over_steps()) {
+      o = Outcome{End::step_limit, p.t, p.state()};
+      break;
+    }
+    const Point q = seg.at(t_new);
+    sample_before(rec_, t_new, phase, seg);
+    if (q.x < 0.0) {  // a touchdown takes precedence over an apex at the same root, as in CVODE
+      o = Outcome{End::touchdown, q.t, State{0.0, q.v}};
+      break;
+    }
+    if (sv > 0.0 && q.v <= 0.0) {
+      rec_.apex(q.t, q.state(), phase);
+      if (rec_.events() > o_.max_events) {
+        o = Outcome{End::event_limit, q.t, q.state()};
+        break;
+      }
+    }
+    if (t_new == M.T) {
+      o = Outcome{End::stop, M.T, q.state()};
+      break;
+    }
+    p = q;
+  }
+  air_power_maxima(seg, t0, o.t);
+  return o;
+}
+
+void Case::air_power_maxima(const AirSegment& seg, double ta, double tb) {
+  // In the air P_def = -m g v_cm + mu x_a' x_a'' with v_cm' = -g, so P_def' = m g^2 - mu A^2 w^4
+  // cos(2 theta): its downward zeros are at theta = -acos(r)/2 + n pi, r = m g^2 / (mu A^2 w^4).
+  const Model& M = M_;
+  const double mu = M.m_a * M.m_p / M.m;
+  const double amp = mu * M.A * M.A * std::pow(M.w, 4);
+  if (!(amp > 0.0)) return;
+  const double r = M.m * M.g * M.g / amp;
+  if (!(r < 1.0)) return;
+  const double half = 0.5 * std::acos(r);
+  const Phase phase{false, true};
+  for (double n = std::floor((M.w * ta + M.phi + half) / M_PI);; n += 1.0) {
+    const double t = (n * M_PI - half - M.phi) / M.w;
+    if (t >= tb) break;
+    if (t > ta) rec_.power_max(t, seg.at(t).state(), phase);
+  }
+}
+
+template <class F>
+double Case::polish_increasing(double lo, double hi, F&& f) {
+  // Safeguarded Newton on a bracket [lo, hi] with f(lo) <= 0 < f(hi), f increasing: Newton from
+  // hi, bisection whenever the Newton point leaves the bracket.
+  double t = hi, fv, df;
+  f(t, fv, df);
+  for (int i = 0; i < 200; ++i) {
+    double tn = t - fv / df;
+    if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
+    double fn, dn;
+    f(tn, fn, dn);
+    (fn > 0.0 ? hi : lo) = tn;
+    const bool done = std::fabs(tn - t) <= 4e-16 * std::fmax(1.0, tn) || hi - lo <= 4e-16 * std::fmax(1.0, hi);
+    t = tn;
+    fv = fn;
+    df = dn;
+    if (done) break;
+  }
+  return t;
+}
+
+Outcome Case::ground_stopped(double t0, State s0) {
+  // Free damped oscillation: x is monotone between consecutive zeros of v (known in closed form)
+  // and E decreases, so each interval holds at most one lift-off or one energy root. E > 0 at a
+  // maximum of x is the same as x > 0 there, so the case resolves by the first maximum ahead.
+  const Model& M = M_;
+  const GroundSegment seg(C_, t0, s0, false);
+  const Phase phase{true, false};
+  const VelocityZeros z = velocity_zeros(C_, seg.u0(), seg.v0());
+  Point lo = seg.start();
+  for (int n = 0;; ++n) {
+    const double te = n == 0 ? t0 + z.first : t0 + z.first + n * z.period;  // 0 * inf is NaN
+    const double thi = std::fmin(te, t_limit_);
+    if (over_steps()) return Outcome{End::step_limit, lo.t, lo.state()};
+    const Point hi = seg.at(thi);
+    if (hi.x > 0.0 && hi.x > lo.x) {
+      const double tr = polish_increasing(lo.t, thi, [&](double t, double& f, double& df) {
+        const Point q = seg.at(t);
+        f = q.x;
+        df = q.v;
+      });
+      const Point q = seg.at(tr);
+      sample_before(rec_, tr, phase, seg);
+      return Outcome{End::liftoff, tr, State{0.0, q.v}};
+    }
+    if (M.energy(hi.x, hi.v) <= 0.0) {
+      const double tr = polish_increasing(lo.t, thi, [&](double t, double& f, double& df) {
+        const Point q = seg.at(t);
+        f = -M.energy(q.x, q.v);
+        df = M.c * q.v * q.v;
+      });
+      const Point q = seg.at(tr);
+      sample_before(rec_, tr, phase, seg);
+      return Outcome{End::energy, tr, q.state()};
+    }
+    if (thi == t_limit_) {
+      sample_before(rec_, thi, phase, seg);
+      return Outcome{End::time_limit, thi, hi.state()};
+    }
+    lo = hi;
+  }
+}
+
+bool Case::lift_off(double t, State s, Phase& phase) {
+  rec_.liftoff(t, s);
+  phase.ground = false;
+  if (phase.running) return false;
+  rec_.finish_ballistic(t, s);  // after the stop a flight is ballistic and ends the case
+  return true;
+}
+
+void Case::run() {
+  const Model& M = M_;
+  const State rest = o_.initial_state.value_or(State{-M.m * M.g / M.k, 0.0});
+  State s{rest.x, rest.v - M.ma_m * M.xa_dot_start()};  // the start impulse
+  Phase phase{Model::starts_on_ground(s), true};
+  rec_.start(rest, s, phase);
+  double t = 0.0;
+  const auto event_limit = [&](double te) {
+    rec_.finish(Status::event_limit, te, "more than max_events = " + std::to_string(o_.max_events) + " events");
+  };
+  while (true) {
+    if (rec_.events() > o_.max_events) return event_limit(t);
+    const Outcome o = !phase.running ? ground_stopped(t, s) : phase.ground ? ground_running(t, s) : air_running(t, s);
+    t = o.t;
+    s = o.s;
+    switch (o.end) {
+      case End::event_limit:
+        return event_limit(o.t);
+      case End::step_limit:
+        rec_.finish(Status::step_limit, o.t, "more than max_steps = " + std::to_string(o_.max_steps) + " steps");
+        return;
+      case End::liftoff:
+        if (lift_off(o.t, o.s, phase)) return;
+        break;
+      case End::touchdown: {
+        const State after{o.s.x, M.e * o.s.v};
+        rec_.touchdown(o.t, o.s, after, phase.running);
+        phase.ground = true;
+        s = after;
+        // With e = 0 the robot lands at rest on an unloaded spring: if the actuator pulls it up
+        // there, it leaves at once (a contact of zero duration), as in the CVODE path.
+        if (after.v >= 0.0 && M.accel(o.t, after.x, after.v, phase) > 0.0 && lift_off(o.t, after, phase)) return;
+        break;
+      }
+      case End::stop: {
+        const State after{o.s.x, o.s.v + M.ma_m * M.xa_dot_stop()};
+        rec_.actuator_stop(o.s, after, phase.ground);
+        phase.running = false;
+        s = after;
+        if (!phase.ground) {
+          rec_.finish_ballistic(M.T, after);
+          return;
+        }
+        if (M.energy(after.x, after.v) <= 0.0) {
+          rec_.closing_event(EventKind::energy_exhausted, M.T, after, phase);
+          rec_.finish(Status::ok, M.T);
+          return;
+        }
+        break;
+      }
+      case End::energy:
+        rec_.closing_event(EventKind::energy_exhausted, o.t, o.s, phase);
+        rec_.finish(Status::ok, o.t);
+        return;
+      case End::time_limit:
+        rec_.closing_event(EventKind::time_limit, o.t, o.s, phase);
+        rec_.finish(Status::time_limit, o.t, "still on the ground at the time limit");
+        return;
+    }
+  }
+}
+
+}  // namespace
+
+void ExactSolver::run(const Model& model, JumpResult& out) const {
+  Case c(model, options_, out);
+  c.run();
+}
+
+}  // namespace liftoff::detail
