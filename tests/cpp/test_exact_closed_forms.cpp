@@ -1,0 +1,139 @@
+// The exact solver against the paper's closed forms (Eq. 2, peak power) and across the damping
+// regimes and the resonance where its ground closed form changes shape.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "core_support.hpp"
+#include "test_exact_support.hpp"
+
+using namespace liftoff;
+using namespace liftoff::test;
+
+namespace {
+
+// Eq. 2: x_A'(t) at phi = 3 pi/2 without damping for a massless rod, before lift-off.
+double eq2_xA_dot(double A, double f, double f0, double t) {
+  return 2.0 * M_PI * A * f * f * f0 / (f0 * f0 - f * f) *
+         (-std::sin(2.0 * M_PI * f0 * t) + (f0 / f) * std::sin(2.0 * M_PI * f * t));
+}
+
+// The largest |x| difference over the rows two trajectories share (same row count required).
+double max_row_difference(const Trajectory& a, const Trajectory& b) {
+  REQUIRE(a.size() == b.size());
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::fabs(a.x[i] - b.x[i]));
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("Eq. 2: x_A' on the ground matches the closed form to 1e-7 (zeta = 0, m_p -> 0, phi = 3 pi/2)",
+          "[exact][paper]") {
+  RobotParams robot;
+  robot.m_p = 1e-9;
+  robot.zeta = 0.0;
+  const double f0 = robot.natural_frequency();
+  SolverOptions o = exact_options();
+  o.trajectory = true;
+  o.sample_interval = 2e-4;
+  for (double ratio : {0.6, 0.85, 1.3, 1.8}) {
+    const double f = ratio * f0, A = 0.004;
+    const JumpResult r = simulate(robot, drive(f, 1.5 * M_PI, A), o);
+    REQUIRE(r.n_flights >= 1);
+    const double scale = 2.0 * M_PI * A * f;
+    double worst = 0.0;
+    int rows = 0;
+    for (std::size_t i = 0; i < r.trajectory.size() && r.trajectory.t[i] <= r.t_first_liftoff; ++i) {
+      worst = std::max(worst, std::fabs(r.trajectory.xA_dot[i] - eq2_xA_dot(A, f, f0, r.trajectory.t[i])));
+      ++rows;
+    }
+    INFO("f/f0 = " << ratio << ": " << rows << " ground rows, worst |x_A' - Eq. 2| / (2 pi A f) = " << worst / scale);
+    CHECK(rows > 10);
+    CHECK(worst <= 1e-7 * scale);
+    // The take-off velocity of the actuator, x_A' at the first lift-off, from Eq. 2 too.
+    const double vA = r.flights.front().v_takeoff + A * 2.0 * M_PI * f * std::cos(2.0 * M_PI * f * r.t_first_liftoff + 1.5 * M_PI);
+    CHECK(vA == Approx(eq2_xA_dot(A, f, f0, r.t_first_liftoff)).epsilon(1e-7));
+  }
+}
+
+TEST_CASE("peak P_def tends to 4 pi^3 (m_a m_p / m) A^2 f^3 as f/f0 grows (tiny g)", "[exact][paper]") {
+  RobotParams robot;
+  robot.g = 1e-6;  // the centre of mass is then unaccelerated in the air
+  const double f0 = robot.natural_frequency(), mu = robot.m_a * robot.m_p / robot.mass();
+  double previous = INFINITY;
+  for (double ratio : {2.0, 4.0, 8.0, 16.0}) {
+    const double f = ratio * f0, A = 0.002;
+    const JumpResult r = simulate(robot, drive(f, 0.3, A, 1.0), exact_options());
+    const double formula = 4.0 * std::pow(M_PI, 3) * mu * A * A * f * f * f;
+    const double err = std::fabs(r.peak_power - formula) / formula;
+    INFO("f/f0 = " << ratio << ": peak " << r.peak_power << " W, formula " << formula << " W, rel err " << err);
+    CHECK(err < previous);
+    previous = err;
+  }
+  CHECK(previous <= 1e-3);
+}
+
+TEST_CASE("exact vs CVODE (rtol 1e-12) across damping regimes: trajectories within 1e-10 m", "[exact][regimes]") {
+  SolverOptions ex = exact_options(), cv;
+  cv.rtol = 1e-12;
+  cv.atol = 1e-15;
+  ex.trajectory = cv.trajectory = true;
+  ex.sample_interval = cv.sample_interval = 1e-3;
+  for (double zeta : {0.0, 0.01, 0.3, 0.4999999, 0.5, 0.9, 0.999999, 1.0, 1.000001, 2.0, 8.0}) {
+    RobotParams robot;
+    robot.zeta = zeta;
+    for (const Actuation& act : {drive(7.0, 1.0, 0.0008, 2.0), drive(9.0, 4.0, 0.004, 1.0)}) {
+      const JumpResult a = simulate(robot, act, ex), b = simulate(robot, act, cv);
+      INFO("zeta = " << zeta << ", f = " << act.frequency << ": n_flights " << a.n_flights << " / " << b.n_flights);
+      REQUIRE(a.events.size() == b.events.size());
+      CHECK(a.n_flights == b.n_flights);
+      CHECK(max_row_difference(a.trajectory, b.trajectory) <= 1e-10);
+      CHECK(a.h_max == Approx(b.h_max).epsilon(1e-8).margin(1e-13));
+      CHECK(a.peak_power == Approx(b.peak_power).epsilon(1e-7));
+    }
+  }
+}
+
+TEST_CASE("the ground closed form is continuous across zeta = 1/2 (form switch) and zeta = 1", "[exact][regimes]") {
+  for (double z0 : {0.5, 1.0}) {
+    std::vector<JumpResult> r;
+    for (double dz : {-1e-10, 0.0, 1e-10}) {
+      RobotParams robot;
+      robot.zeta = z0 + dz;
+      r.push_back(simulate(robot, drive(13.0, 4.5, 0.006), exact_options()));
+    }
+    INFO("zeta around " << z0 << ": h = " << r[0].h_max << ", " << r[1].h_max << ", " << r[2].h_max);
+    REQUIRE(r[1].n_flights >= 1);
+    for (const JumpResult& x : r) {
+      CHECK(x.n_flights == r[1].n_flights);
+      CHECK(x.h_max == Approx(r[1].h_max).epsilon(1e-8));
+      CHECK(x.t_liftoff == Approx(r[1].t_liftoff).epsilon(1e-8));
+    }
+  }
+}
+
+TEST_CASE("exact resonance without damping (t sin t solution) agrees with CVODE and is continuous in f",
+          "[exact][regimes]") {
+  RobotParams robot;
+  robot.zeta = 0.0;
+  const double f0 = robot.natural_frequency();
+  // A small amplitude keeps the robot on the ground for the whole burst of 3 cycles, where the
+  // resonant response grows linearly in time.
+  SolverOptions ex = exact_options(), cv = reference_options();
+  ex.trajectory = cv.trajectory = true;
+  ex.sample_interval = cv.sample_interval = 1e-3;
+  const Actuation at_f0 = drive(f0, 0.7, 0.0002, 3.0);
+  const JumpResult a = simulate(robot, at_f0, ex), b = simulate(robot, at_f0, cv);
+  CHECK(a.events.size() == b.events.size());
+  CHECK(max_row_difference(a.trajectory, b.trajectory) <= 1e-11);
+  for (double d : {-1e-9, 1e-9, -1e-6, 1e-6}) {
+    const JumpResult c = simulate(robot, drive(f0 * (1.0 + d), 0.7, 0.0002, 3.0), ex);
+    INFO("f = f0 (1 + " << d << ")");
+    // The response (about 1.6 mm after 3 cycles, growing like t) moves by about d w t times its
+    // size: linear in d down to d = 1e-9, with no round-off blow-up at the resonance.
+    REQUIRE(c.trajectory.size() == a.trajectory.size());
+    CHECK(max_row_difference(c.trajectory, a.trajectory) <= 0.05 * std::fabs(d));
+  }
+}
