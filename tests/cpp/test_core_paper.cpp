@@ -51,10 +51,12 @@ TEST_CASE("results converge as rtol shrinks", "[accuracy]") {
 
 namespace {
 
-// Relative h_max errors over a third of the paper grid against the tight reference.
+// Relative h_max errors over a third of the paper grid against the exact (closed-form) solver.
 std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, double* worst_t_liftoff) {
   const RobotParams robot;
-  Simulator sim(options), ref(reference_options());
+  SolverOptions exact;
+  exact.method = Method::exact;
+  Simulator sim(options), ref(exact);
   JumpResult r, rr;
   std::vector<double> errors;
   *mismatches = 0;

@@ -149,3 +149,12 @@ def test_threads_give_the_serial_results():
     for t in threads:
         t.join()
     assert results == serial
+
+
+@pytest.mark.parametrize("f_ratio, phase", [(0.72, math.pi / 2), (1.54, 1.5 * math.pi), (0.3, 0.0), (1.0, math.pi)])
+def test_exact_and_cvode_agree(f_ratio, phase):
+    a = liftoff.simulate(f_ratio * F0, phase, method="exact")
+    b = liftoff.simulate(f_ratio * F0, phase, method="cvode", rtol=1e-12, atol=1e-15)
+    assert (a.mode, a.n_flights, a.status) == (b.mode, b.n_flights, b.status)
+    assert a.h_max == pytest.approx(b.h_max, rel=1e-8)
+    assert a.stats["steps"] == 0
