@@ -8,6 +8,13 @@ endif()
 option(LIFTOFF_BUILD_TESTS "Build the Catch2 test suite" ${PROJECT_IS_TOP_LEVEL})
 option(LIFTOFF_BUILD_BENCH "Build the benchmark binary" ${PROJECT_IS_TOP_LEVEL})
 option(LIFTOFF_BUILD_PYTHON "Build the pybind11 extension module" OFF)
+set(LIFTOFF_SANITIZE "" CACHE STRING "Build with -fsanitize=<list>, e.g. address,undefined or thread")
+
+if(LIFTOFF_SANITIZE)
+  # Applied to everything this project builds (core, tests, bench) so reports point at our code.
+  add_compile_options(-fsanitize=${LIFTOFF_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=${LIFTOFF_SANITIZE})
+endif()
 
 find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS cvode nvecserial)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -47,6 +47,16 @@ build_cpp() {
   cmake --build "$ROOT/build/cpp"
 }
 
+# The C++ tests again under a sanitizer (address,undefined or thread), in build/<name>.
+sanitized_ctest() {
+  local name=$1 flags=$2
+  log "ctest under -fsanitize=$flags"
+  cmake -S "$ROOT" -B "$ROOT/build/$name" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DLIFTOFF_SANITIZE="$flags" -DLIFTOFF_BUILD_BENCH=OFF >/dev/null
+  cmake --build "$ROOT/build/$name"
+  ctest --test-dir "$ROOT/build/$name" --output-on-failure -j2
+}
+
 case "${1:-}" in
   paper)
     shift
@@ -60,6 +70,8 @@ case "${1:-}" in
     build_cpp
     log "ctest"
     ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j2
+    sanitized_ctest asan address,undefined
+    sanitized_ctest tsan thread
     log "pytest"
     "$VENV/bin/python" -m pytest -q "$ROOT/tests/python"
     ;;
