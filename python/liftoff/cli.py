@@ -1,14 +1,20 @@
-"""The ``liftoff`` command-line tool."""
+"""The ``liftoff`` command-line tool: reproduce the paper, simulate a case, sweep, find A_min."""
 
 from __future__ import annotations
 
 import argparse
+import ast
+import json
 import math
+import operator
 import sys
+import time
+from pathlib import Path
+from typing import Any, Callable, Optional
 
 import numpy as np
 
-from ._core import natural_frequency, simulate
+from ._core import InvalidArgument, natural_frequency, simulate
 
 SHOWCASE_FIELDS = (
     ("h_max", "m"),
@@ -22,6 +28,109 @@ SHOWCASE_FIELDS = (
     ("work", "J"),
     ("status", ""),
 )
+METHODS = ("cvode", "exact")
+
+_OPERATORS: dict[type, Callable[..., float]] = {
+    ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+    ast.Pow: operator.pow, ast.USub: operator.neg, ast.UAdd: operator.pos,
+}
+
+
+def _evaluate(node: ast.AST) -> float:
+    """A number, pi, f0 and + - * / ** of them; ValueError for anything else."""
+    if isinstance(node, ast.Expression):
+        return _evaluate(node.body)
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        return float(node.value)
+    if isinstance(node, ast.Name) and node.id in ("pi", "f0"):
+        return math.pi if node.id == "pi" else natural_frequency()
+    if isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS:
+        return _OPERATORS[type(node.op)](_evaluate(node.left), _evaluate(node.right))
+    if isinstance(node, ast.UnaryOp) and type(node.op) in _OPERATORS:
+        return _OPERATORS[type(node.op)](_evaluate(node.operand))
+    raise ValueError("not a number")
+
+
+def number(text: str) -> float:
+    """A finite float from text such as '0.004', '3*pi/2' or '0.72*f0'."""
+    try:
+        value = float(text)
+    except ValueError:
+        try:
+            value = _evaluate(ast.parse(text.strip(), mode="eval"))
+        except (SyntaxError, ValueError, ZeroDivisionError, OverflowError, TypeError):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number (use e.g. 0.004, 3*pi/2 or 0.72*f0)") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not finite")
+    return value
+
+
+def values(text: str) -> np.ndarray:
+    """A value, a comma list, or START:STOP:COUNT (an inclusive linspace), as a float array."""
+    text = text.strip()
+    if not text:
+        raise argparse.ArgumentTypeError("empty value")
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise argparse.ArgumentTypeError(f"{text!r}: a range is START:STOP:COUNT")
+        try:
+            count = int(parts[2])
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: COUNT must be a whole number") from None
+        if count < 1:
+            raise argparse.ArgumentTypeError(f"{text!r}: COUNT must be at least 1")
+        return np.linspace(number(parts[0]), number(parts[1]), count)
+    return np.array([number(part) for part in text.split(",")], dtype=float)
+
+
+def positive_int(text: str) -> int:
+    """A whole number >= 0 (0: every hardware thread)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
+def _table_path(text: str) -> Path:
+    """An output file for a table: .parquet, .pq or .csv."""
+    path = Path(text)
+    if path.suffix.lower() not in (".parquet", ".pq", ".csv"):
+        raise argparse.ArgumentTypeError(f"{text!r}: the file name must end in .parquet or .csv")
+    return path
+
+
+def _write_table(frame, path: Path) -> None:
+    """A DataFrame to CSV or Parquet by the file name."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix.lower() == ".csv":
+        frame.to_csv(path)
+    else:
+        frame = frame.copy()
+        frame.attrs = {}
+        frame.to_parquet(path)
+
+
+def _jsonable(value: Any) -> Any:
+    """NaN and infinities to None, numpy scalars to Python, recursively."""
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def _use_agg() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
 
 
 def best_frequency(phase: float, lo: float, hi: float, count: int = 561) -> float:
@@ -51,20 +160,166 @@ def showcase(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_simulate(args: argparse.Namespace) -> int:
+    """Prints one case as JSON; --plot draws its trajectory."""
+    tolerances = dict(rtol=args.rtol, atol=args.atol)
+    result = simulate(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
+                      trajectory=args.plot is not None, **tolerances)
+    f0 = natural_frequency()
+    record = {"frequency": args.frequency, "phase": args.phase, "amplitude": args.amplitude, "cycles": args.cycles,
+              "method": args.method, "f_over_f0": args.frequency / f0}
+    record.update(result.to_dict())
+    print(json.dumps(_jsonable(record), indent=2, allow_nan=False))
+    if args.plot is not None:
+        _use_agg()
+        import matplotlib.pyplot as plt
+
+        from .analysis import format_phase
+        from .plots import case_figure
+
+        title = (f"f = {args.frequency:.4g} Hz (f/f0 = {args.frequency / f0:.3f}), φ = {format_phase(args.phase)}, "
+                 f"A = {args.amplitude * 1e3:g} mm, N = {args.cycles:g}: {result.mode}, h = {result.h_max * 1e3:.2f} mm")
+        fig = case_figure(result, t_stop=args.cycles / args.frequency, title=title)
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(args.plot, dpi=150)
+        plt.close(fig)
+        print(f"trajectory plot: {args.plot}", file=sys.stderr)
+    return 0
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """Writes a sweep over the outer product of the arguments to Parquet or CSV."""
+    from .sweep import sweep
+
+    start = time.perf_counter()
+    frame = sweep(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
+                  threads=args.threads, rtol=args.rtol, atol=args.atol, progress=not args.quiet)
+    _write_table(frame, args.out)
+    print(f"{len(frame)} cases in {time.perf_counter() - start:.2f} s -> {args.out}", file=sys.stderr)
+    return 0
+
+
+def run_amin(args: argparse.Namespace) -> int:
+    """Writes (or prints) the minimum lift-off amplitude over the outer product of the arguments."""
+    from .sweep import min_amplitude
+
+    frame = min_amplitude(args.frequency, args.phase, cycles=args.cycles, resolution=args.resolution,
+                          amplitude_max=args.amplitude_max, method=args.method, threads=args.threads, rtol=args.rtol,
+                          atol=args.atol, progress=not args.quiet)
+    if args.out is None:
+        print(frame.to_csv(index=False), end="")
+    else:
+        _write_table(frame, args.out)
+        print(f"{len(frame)} points -> {args.out}", file=sys.stderr)
+    return 0
+
+
+def run_paper(args: argparse.Namespace) -> int:
+    """Runs the paper's study and writes its figures, tables and report.md."""
+    start = time.perf_counter()
+    _use_agg()
+    from .report import write_paper
+    from .study import StudyConfig
+
+    overrides = dict(method=args.method, threads=args.threads)
+    config = StudyConfig.quick(**overrides) if args.quick else StudyConfig.paper(**overrides)
+
+    def log(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
+
+    _, claims, wall = write_paper(args.out, config, progress=not args.quiet, log=log, start=start)
+    print(f"{sum(c.holds for c in claims)} of {len(claims)} claims hold; wall time {wall:.1f} s; "
+          f"report: {Path(args.out) / 'report.md'}")
+    return 0
+
+
+def _solver_options(p: argparse.ArgumentParser, method_default: str = "cvode") -> None:
+    p.add_argument("--method", choices=METHODS if method_default != "auto" else ("auto",) + METHODS,
+                   default=method_default, help=f"integration method (default {method_default})")
+    p.add_argument("--rtol", type=number, default=None, help="CVODE relative tolerance (default: the core's 1e-10)")
+    p.add_argument("--atol", type=number, default=None, help="CVODE absolute tolerance (default: the core's 1e-12)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
-    parser = argparse.ArgumentParser(prog="liftoff", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = argparse.ArgumentParser(
+        prog="liftoff", description=__doc__,
+        epilog="Numbers accept pi and f0, e.g. --phase 3*pi/2 --frequency 0.72*f0. Run 'liftoff COMMAND --help'.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("paper", help="reproduce the paper: figures, Parquet tables and report.md (under 2 minutes)",
+                       description="Runs the paper's study (Fig. 2 grid 112 f x 60 phi at A = 4 mm, N = 1; a finer "
+                                   "f scan per phase for Fig. 3; A_min curves; Fig. 4 trajectories) and writes "
+                                   "fig2_height_map.png, fig3_optima.png, fig4_trajectories.png, amin.png, "
+                                   "sweep.parquet, scan.parquet, amin.parquet and report.md into DIR.")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--method", choices=("auto",) + METHODS, default="auto",
+                   help="integration method; auto: exact where this build has it, else cvode (default auto)")
+    p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--quick", action="store_true", help=argparse.SUPPRESS)
+    p.set_defaults(run=run_paper, parser=p)
+
+    p = sub.add_parser("simulate", help="simulate one case and print its results as JSON",
+                       description="Simulates one case and prints its results as JSON (NaN as null).")
+    p.add_argument("--frequency", type=number, required=True, metavar="F", help="drive frequency f [Hz]")
+    p.add_argument("--phase", type=number, required=True, metavar="P", help="phase offset phi [rad]")
+    p.add_argument("--amplitude", type=number, default=0.004, metavar="A", help="amplitude A [m] (default 0.004)")
+    p.add_argument("--cycles", type=number, default=1.0, metavar="N", help="drive cycles N (default 1)")
+    _solver_options(p)
+    p.add_argument("--plot", metavar="FILE", default=None, help="also draw the trajectory into this image file")
+    p.set_defaults(run=run_simulate, parser=p)
+
+    p = sub.add_parser("sweep", help="simulate a grid of cases into a Parquet or CSV file",
+                       description="Simulates the outer product of the arguments (each a value, a comma list or "
+                                   "START:STOP:COUNT, an inclusive linspace) and writes one row per case.")
+    p.add_argument("--frequency", type=values, required=True, metavar="F", help="drive frequencies f [Hz]")
+    p.add_argument("--phase", type=values, required=True, metavar="P", help="phase offsets phi [rad]")
+    p.add_argument("--amplitude", type=values, default=np.array([0.004]), metavar="A",
+                   help="amplitudes A [m] (default 0.004)")
+    p.add_argument("--cycles", type=values, default=np.array([1.0]), metavar="N", help="drive cycles N (default 1)")
+    _solver_options(p)
+    p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
+    p.add_argument("--out", type=_table_path, required=True, metavar="FILE",
+                   help="output file: .parquet, or .csv for CSV")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=run_sweep, parser=p)
+
+    p = sub.add_parser("amin", help="minimum lift-off amplitude by the experiment's bisection on A",
+                       description="A_min(f, phi, N): bisection on A in [0, --amplitude-max] to --resolution.")
+    p.add_argument("--frequency", type=values, required=True, metavar="F", help="drive frequencies f [Hz]")
+    p.add_argument("--phase", type=values, required=True, metavar="P", help="phase offsets phi [rad]")
+    p.add_argument("--cycles", type=values, default=np.array([1.0]), metavar="N", help="drive cycles N (default 1)")
+    p.add_argument("--resolution", type=number, default=6.25e-6, help="bisection resolution [m] (default 6.25e-6)")
+    p.add_argument("--amplitude-max", type=number, default=0.0064, help="upper end of the bracket [m] (default 0.0064)")
+    _solver_options(p)
+    p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
+    p.add_argument("--out", type=_table_path, default=None, metavar="FILE",
+                   help="output file: .parquet or .csv (default: CSV to stdout)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=run_amin, parser=p)
+
     p = sub.add_parser("showcase", help="simulate the paper's stutter and single jumps and print them")
-    p.add_argument("--method", choices=("cvode", "exact"), default="cvode", help="integration method")
-    p.set_defaults(run=showcase)
+    p.add_argument("--method", choices=METHODS, default="cvode", help="integration method")
+    p.set_defaults(run=showcase, parser=p)
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: Optional[list[str]] = None) -> int:
     """Entry point of the console script."""
-    args = build_parser().parse_args(argv)
-    return args.run(args)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    # The core's InvalidArgument (and sweep's ValueError) name the argument: report them as usage errors.
+    # `paper` builds its own arguments, so there only InvalidArgument (e.g. an unavailable method) counts.
+    caught = InvalidArgument if args.run is run_paper else ValueError
+    try:
+        return args.run(args)
+    except caught as error:
+        args.parser.error(str(error).splitlines()[0] if str(error) else type(error).__name__)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    return 1
 
 
 if __name__ == "__main__":
