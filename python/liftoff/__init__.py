@@ -20,6 +20,7 @@ from ._core import (
     simulate,
 )
 from .sweep import min_amplitude, sweep, sweep_chunks
+from . import plots  # noqa: E402  (liftoff.plots: the paper's figures; matplotlib loads on first use)
 
 __all__ = [
     "Event",

@@ -107,7 +107,7 @@ def _write_table(frame, path: Path) -> None:
     """A DataFrame to CSV or Parquet by the file name."""
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix.lower() == ".csv":
-        frame.to_csv(path)
+        frame.to_csv(path, index=frame.index.name is not None)
     else:
         frame = frame.copy()
         frame.attrs = {}

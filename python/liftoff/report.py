@@ -87,6 +87,13 @@ def _phase_line(name: str, values: np.ndarray) -> str:
         values, 2 * math.pi * np.arange(len(values)) / len(values)) else f"| {name} | {len(values)} values |"
 
 
+def _cell(text: str) -> str:
+    """Text safe inside a Markdown table cell (pipes and emphasis markers escaped)."""
+    for char in ("\\", "|", "*", "_"):
+        text = text.replace(char, "\\" + char)
+    return text
+
+
 def render_report(results: StudyResults, claims: list[Claim], wall_time: float, stage_times: dict) -> str:
     """The text of report.md."""
     config, robot, f0 = results.config, results.robot, results.f0
@@ -110,7 +117,8 @@ def render_report(results: StudyResults, claims: list[Claim], wall_time: float, 
         "|---|---|---|---|---|",
     ]
     for i, c in enumerate(claims, 1):
-        lines.append(f"| {i} | {c.claim} | {c.computed} | {'yes' if c.holds else 'no'} | {c.criterion} |")
+        lines.append(f"| {i} | {_cell(c.claim)} | {_cell(c.computed)} | {'yes' if c.holds else 'no'} | "
+                     f"{_cell(c.criterion)} |")
     lines += [
         "",
         "## Robot",
