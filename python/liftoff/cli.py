@@ -1,4 +1,4 @@
-"""The ``liftoff`` command-line tool: reproduce the paper, simulate a case, sweep, find A_min."""
+"""The liftoff command-line tool: reproduce the paper, simulate a case, sweep, find A_min."""
 
 from __future__ import annotations
 

@@ -152,3 +152,13 @@ def test_value_parsing():
     assert cli.number("0.72*f0") == pytest.approx(0.72 * liftoff.natural_frequency())
     with pytest.raises(Exception):
         cli.number("__import__('os')")
+
+
+def test_paper_falls_back_to_cvode_without_exact(tmp_path, monkeypatch, capsys):
+    from liftoff import study
+
+    monkeypatch.setattr(study, "exact_available", lambda: False)
+    assert study.resolve_method("auto") == "cvode"
+    assert run(["paper", "--quick", "--quiet", "--out", tmp_path]) == 0
+    report = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert "method: **cvode** (rtol = 1e-10, atol = 1e-12)" in report
