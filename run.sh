@@ -62,7 +62,7 @@ case "${1:-}" in
     shift
     install_apt
     install_python
-    "$VENV/bin/liftoff" showcase "$@"
+    "$VENV/bin/liftoff" paper --out "$ROOT/out/paper" "$@"
     ;;
   test)
     install_apt
