@@ -20,6 +20,7 @@ from ._core import (
     simulate,
 )
 from .sweep import min_amplitude, sweep, sweep_chunks
+from .store import read_sweep, write_sweep
 from . import plots  # noqa: E402  (liftoff.plots: the paper's figures; matplotlib loads on first use)
 
 __all__ = [
@@ -34,7 +35,9 @@ __all__ = [
     "__version__",
     "min_amplitude",
     "natural_frequency",
+    "read_sweep",
     "simulate",
     "sweep",
     "sweep_chunks",
+    "write_sweep",
 ]

@@ -15,6 +15,7 @@ from typing import Any, Callable, Optional
 import numpy as np
 
 from ._core import InvalidArgument, natural_frequency, simulate
+from .store import DEFAULT_CHUNK
 
 SHOWCASE_FIELDS = (
     ("h_max", "m"),
@@ -92,6 +93,14 @@ def positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
     if value < 0:
         raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
+def _chunk_size(text: str) -> int:
+    """A whole number >= 1."""
+    value = positive_int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
     return value
 
 
@@ -188,14 +197,32 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 
 def run_sweep(args: argparse.Namespace) -> int:
-    """Writes a sweep over the outer product of the arguments to Parquet or CSV."""
+    """Writes a sweep over the outer product of the arguments to a Parquet dataset or a CSV file."""
     from .sweep import sweep
 
     start = time.perf_counter()
-    frame = sweep(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
-                  threads=args.threads, rtol=args.rtol, atol=args.atol, progress=not args.quiet)
-    _write_table(frame, args.out)
-    print(f"{len(frame)} cases in {time.perf_counter() - start:.2f} s -> {args.out}", file=sys.stderr)
+    if args.out.suffix.lower() == ".csv":
+        for flag, given in (("--resume", args.resume), ("--chunk", args.chunk is not None)):
+            if given:
+                raise ValueError(f"{flag}: only for .parquet output (a dataset directory written in chunks)")
+        frame = sweep(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
+                      threads=args.threads, rtol=args.rtol, atol=args.atol, progress=not args.quiet)
+        _write_table(frame, args.out)
+        print(f"{len(frame)} cases in {time.perf_counter() - start:.2f} s -> {args.out}", file=sys.stderr)
+        return 0
+    from .store import write_sweep
+
+    try:
+        report = write_sweep(args.out, args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles,
+                             method=args.method, threads=args.threads, rtol=args.rtol, atol=args.atol,
+                             progress=not args.quiet, chunk_size=args.chunk, resume=args.resume)
+    except KeyboardInterrupt:
+        print(f"the finished parts are kept in {args.out}: rerun with --resume to go on", file=sys.stderr)
+        raise
+    kept = f", {report.skipped} kept" if args.resume else ""
+    redone = f", {report.redone} incomplete redone" if report.redone else ""
+    print(f"{report.total} cases in {time.perf_counter() - start:.2f} s -> {args.out}/ "
+          f"({report.parts} parts: {report.computed} computed{kept}{redone})", file=sys.stderr)
     return 0
 
 
@@ -281,7 +308,13 @@ def build_parser() -> argparse.ArgumentParser:
     _solver_options(p)
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
     p.add_argument("--out", type=_table_path, required=True, metavar="FILE",
-                   help="output file: .parquet, or .csv for CSV")
+                   help="output: FILE.parquet, a dataset directory of part files written as chunks finish "
+                        "(read it with liftoff.store.read_sweep or pandas.read_parquet), or FILE.csv, one CSV file")
+    p.add_argument("--chunk", type=_chunk_size, default=None, metavar="N",
+                   help=f"cases per part file (default {DEFAULT_CHUNK}; on --resume, the dataset's)")
+    p.add_argument("--resume", action="store_true",
+                   help="go on with the sweep already in --out (it must be the same sweep): keep its complete "
+                        "parts, compute the rest")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run_sweep, parser=p)
 
