@@ -15,6 +15,7 @@ void Actuation::validate() const {
   // T = N / f must be a usable time: finite, and not so small that t = T is t = 0.
   if (!std::isfinite(duration()))
     fail_parameter("cycles / frequency", duration(), "must be finite");
+  if (!(duration() > 0.0)) fail_parameter("cycles / frequency", duration(), "must not underflow to 0");
   const double w = omega();
   require_finite("amplitude * (2 pi frequency)^3", amplitude * w * w * w);
 }

@@ -145,7 +145,12 @@ void CvodeSolver::restart(double t, State s) {
   sundials::check(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
   // Exact ballistic steps would grow without bound; the guards x and v are sinusoids of
   // frequency f there, so a step of at most 1/16 of a period sees each of their crossings.
-  sundials::check(CVodeSetMaxStep(mem, cm_frame_ ? 1.0 / (16.0 * M.w / (2.0 * M_PI)) : 0.0), "CVodeSetMaxStep");
+  // On the ground, one period of the spring bounds the step: it never binds at sane tolerances,
+  // but CVODE's first step has a lower bound of 100 eps |tout|, which for a huge time limit
+  // (time_after_stop = 1e20) would otherwise step far past the dynamics and fail to converge.
+  const double ground_max_step = 2.0 * M_PI / std::sqrt(M.k_m);
+  sundials::check(CVodeSetMaxStep(mem, cm_frame_ ? 1.0 / (16.0 * M.w / (2.0 * M_PI)) : ground_max_step),
+                  "CVodeSetMaxStep");
   // Only this phase's guards, each with the direction that a root just handled cannot repeat:
   // lift-off upward on the ground, touchdown downward in the air; v falls through 0 at maxima
   // of x (ground: a stepped-over hop if x > 0), and both ways in the air (apex, or a dip).
@@ -230,7 +235,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       if (flag == CV_TOO_MUCH_WORK) {
         finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
       } else {
-        finish(Status::solver_failure, t, std::string(CVodeGetReturnFlagName(flag)) + ": " + error_);
+        finish(Status::solver_failure, t, sundials::flag_name(flag) + ": " + error_);
       }
       break;
     }

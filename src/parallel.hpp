@@ -31,6 +31,9 @@ bool parallel_for(std::size_t count, std::size_t workers, std::size_t chunk, con
                   std::size_t progress_offset, std::size_t progress_total, Body&& body) {
   workers = std::max<std::size_t>(1, std::min(workers, count));
   if (chunk == 0) chunk = auto_chunk(count, workers);
+  // A claim never needs more than every item; a larger chunk (up to SIZE_MAX) would wrap the
+  // shared counter after a few claims and hand the same items out twice.
+  chunk = std::min(chunk, count);
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
   // One flag for every reason to stop (user cancel, an exception), so workers test one load
@@ -74,7 +77,8 @@ bool parallel_for(std::size_t count, std::size_t workers, std::size_t chunk, con
   // always runs on the caller's thread and never inside a worker.
   {
     std::unique_lock<std::mutex> lock(mutex);
-    const auto interval = std::chrono::duration<double>(options.progress_interval);
+    // Capped at 1e6 s: wait_for converts to integer clock ticks, and 1e300 s would overflow.
+    const auto interval = std::chrono::duration<double>(std::min(options.progress_interval, 1e6));
     while (finished < workers) {
       finished_cv.wait_for(lock, interval, [&] { return finished == workers; });
       if (!options.progress || finished == workers) continue;

@@ -9,6 +9,7 @@
 #include <sundials/sundials_matrix.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -17,11 +18,16 @@
 
 namespace liftoff::detail::sundials {
 
+/// The name of a CVODE return flag, e.g. "CV_TOO_MUCH_ACC". CVodeGetReturnFlagName returns a
+/// malloc'ed string that the caller must free: one leak per failed case otherwise.
+inline std::string flag_name(int flag) {
+  const std::unique_ptr<char, void (*)(void*)> name(CVodeGetReturnFlagName(flag), std::free);
+  return name ? std::string(name.get()) : "CV flag " + std::to_string(flag);
+}
+
 /// Throws SolverError naming the call and its flag when a setup call fails.
 inline void check(int flag, const char* call) {
-  if (flag < 0)
-    throw SolverError(std::string(call) + " failed with " + CVodeGetReturnFlagName(flag) + " (" +
-                      std::to_string(flag) + ")");
+  if (flag < 0) throw SolverError(std::string(call) + " failed with " + flag_name(flag) + " (" + std::to_string(flag) + ")");
 }
 
 /// Throws SolverError when a constructor returned NULL.

@@ -1,6 +1,7 @@
 // run_sweep: a grid of cases on a thread pool, one Simulator per worker, results as columns.
 #include "liftoff/sweep.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -102,6 +103,20 @@ void Grid::validate() const {
   check_list("phase", phase, [](double) { return true; }, "must be finite");
   check_list("amplitude", amplitude, [](double a) { return a >= 0.0; }, "must be non-negative");
   check_list("cycles", cycles, [](double n) { return n > 0.0; }, "must be positive");
+  // The derived limits of Actuation::validate, for the grid's worst combination (both are
+  // monotone in each list), so that no case half-way through a long sweep throws.
+  const double a_max = *std::max_element(amplitude.begin(), amplitude.end());
+  const double f_max = *std::max_element(frequency.begin(), frequency.end());
+  const double f_min = *std::min_element(frequency.begin(), frequency.end());
+  const double n_max = *std::max_element(cycles.begin(), cycles.end());
+  const double n_min = *std::min_element(cycles.begin(), cycles.end());
+  if (!std::isfinite(n_max / f_min))
+    detail::fail_parameter("cycles / frequency (largest cycles over smallest frequency)", n_max / f_min, "must be finite");
+  if (!(n_min / f_max > 0.0))
+    detail::fail_parameter("cycles / frequency (smallest cycles over largest frequency)", n_min / f_max,
+                           "must not underflow to 0");
+  const double w_max = 2.0 * M_PI * f_max;
+  detail::require_finite("amplitude * (2 pi frequency)^3 (largest amplitude and frequency)", a_max * w_max * w_max * w_max);
   for (std::size_t i = 0; i < robots.size(); ++i) {
     try {
       robots[i].validate();
