@@ -4,8 +4,18 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "recorder.hpp"
+
+#ifdef LIFTOFF_EXACT_COUNT
+namespace liftoff::detail {
+long g_exact_evals = 0;  // closed-form evaluations, for profiling builds only
+}
+#define LIFTOFF_COUNT_EVAL() (++g_exact_evals)
+#else
+#define LIFTOFF_COUNT_EVAL() ((void)0)
+#endif
 
 // Root isolation, in brief. Every tracked function f (x for contact, v for apexes, dP_def/dt for
 // power maxima) is advanced by steps h over which a bound b >= |f''| proves that f keeps its sign:
@@ -179,6 +189,7 @@ class GroundSegment {
 
   /// The state at t >= t0, with the forcing angle's sine and cosine.
   Point at(double t) const {
+    LIFTOFF_COUNT_EVAL();
     const GroundConstants& C = C_;
     const double tau = t - t0_;
     Cx el{0, 0};
@@ -248,6 +259,7 @@ class AirSegment {
 
   /// The state at t >= t0: x = x0 + v0 tau - g tau^2 / 2 - (m_a/m)(x_a(t) - x_a(t0) - x_a'(t0) tau).
   Point at(double t) const {
+    LIFTOFF_COUNT_EVAL();
     const Model& M = M_;
     const double tau = t - t0_, wt = M.w * tau;
     // The actuator term by angle addition around theta0, with 1 - cos and sin(wt) - wt formed
@@ -288,6 +300,13 @@ struct Jet {
     P = M.m_p * d[2] * d[1] + M.m_a * e[2] * e[1];
     P1 = M.m_p * (d[3] * d[1] + d[2] * d[2]) + M.m_a * (e[3] * e[1] + e[2] * e[2]);
     P2 = M.m_p * (d[4] * d[1] + 3.0 * d[2] * d[3]) + M.m_a * (e[4] * e[1] + 3.0 * e[2] * e[3]);
+  }
+  // The third derivative of P_def at the point.
+  double power3(const Model& M) const {
+    double e[6];
+    for (int k = 1; k < 6; ++k) e[k] = d[k] + xa[k];
+    return M.m_p * (d[5] * d[1] + 4.0 * d[4] * d[2] + 3.0 * d[3] * d[3]) +
+           M.m_a * (e[5] * e[1] + 4.0 * e[4] * e[2] + 3.0 * e[3] * e[3]);
   }
   // Bounds on |P_def''| and |P_def'''| over the step, from the bounds on each factor.
   void power_bounds(const Model& M, double& B2, double& B3) const {
@@ -390,6 +409,49 @@ struct Outcome {
   State s;
 };
 
+// P_def and its first two derivatives at one time of a running ground segment.
+struct PowerEnd {
+  double t, P, P1, P2;
+};
+
+// A node of the power search: P_def's jet at t, and bounds B2 >= |P_def''|, B3 >= |P_def'''| up
+// to the next node of the same segment (seg indexes Case::segs_).
+struct PowerNode {
+  PowerEnd e;
+  double B2, B3;
+  int seg;
+};
+
+// max over 0 <= s <= S of P + P1 s + P2 s^2 / 2 + B3 s^3 / 6 (B3 >= 0): the ends and the
+// critical points of the cubic.
+inline double cubic_max(double P, double P1, double P2, double B3, double S) {
+  const auto val = [&](double s) { return P + s * (P1 + s * (0.5 * P2 + s * (B3 / 6.0))); };
+  double m = std::fmax(P, val(S));
+  const double a = 0.5 * B3, b = P2, c = P1;  // derivative a s^2 + b s + c
+  if (a > 0.0) {
+    const double disc = b * b - 4.0 * a * c;
+    if (disc >= 0.0) {
+      const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+      const double r1 = q / a, r2 = q != 0.0 ? c / q : 0.0;
+      if (r1 > 0.0 && r1 < S) m = std::fmax(m, val(r1));
+      if (r2 > 0.0 && r2 < S) m = std::fmax(m, val(r2));
+    }
+  } else if (b != 0.0) {
+    const double r = -c / b;
+    if (r > 0.0 && r < S) m = std::fmax(m, val(r));
+  }
+  return m;
+}
+
+// An upper bound of P_def on [a, b] from the Taylor expansions at both ends with the bounds on
+// P_def'' and P_def''' there: the left half from a, the right half from b.
+inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B2, double B3) {
+  const double S = 0.5 * (b.t - a.t);
+  const double la = std::fmin(cubic_max(a.P, a.P1, a.P2, B3, S), std::fmax(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S));
+  const double lb = std::fmin(cubic_max(b.P, -b.P1, b.P2, B3, S), std::fmax(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S));
+  return std::fmax(la, lb);
+}
+
 // One case: the event loop of CvodeSolver::run, on closed-form segments.
 class Case {
  public:
@@ -400,12 +462,17 @@ class Case {
 
   /// Runs the case from the start impulse to its end.
   void run();
+  /// Completes peak_power with the maxima of P_def on the running ground segments.
+  void power_search();
 
  private:
   Outcome ground_running(double t0, State s0);
   Outcome air_running(double t0, State s0);
   Outcome ground_stopped(double t0, State s0);
   void air_power_maxima(const AirSegment& seg, double ta, double tb);
+  PowerEnd power_at(const GroundSegment& seg, double t, double H, double& B2, double& B3);
+  void refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth);
+  void polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b);
   bool lift_off(double t, State s, Phase& phase);
   template <class F>
   double polish_increasing(double lo, double hi, F&& f);
@@ -419,51 +486,148 @@ class Case {
   GroundConstants C_;
   double t_limit_, h_cap_;
   long evals_ = 0;
+  // The running ground segments and the nodes their event stepping evaluated, for the power
+  // search after the case (thread-local buffers, reused from case to case).
+  std::vector<GroundSegment>& segs_ = tl_segments();
+  std::vector<PowerNode>& nodes_ = tl_nodes();
+  static std::vector<GroundSegment>& tl_segments() {
+    thread_local std::vector<GroundSegment> v;
+    v.clear();
+    return v;
+  }
+  static std::vector<PowerNode>& tl_nodes() {
+    thread_local std::vector<PowerNode> v;
+    v.clear();
+    return v;
+  }
 };
 
 Outcome Case::ground_running(double t0, State s0) {
+  // Only the lift-off is tracked here; the node of every step is kept, with bounds on P_def''
+  // and P_def''' over the step, for the power search after the case.
   const Model& M = M_;
-  const GroundSegment seg(C_, t0, s0, true);
+  segs_.emplace_back(C_, t0, s0, true);
+  const int si = int(segs_.size()) - 1;
+  const GroundSegment& seg = segs_.back();
   const Phase phase{true, true};
   Point p = seg.start();
   Jet j;
   ground_derivatives(M, C_, p, j);
-  double P, P1, P2;
-  j.power(M, P, P1, P2);
+  PowerEnd e{p.t, 0, 0, 0};
+  j.power(M, e.P, e.P1, e.P2);
   while (true) {
     const double rest = M.T - p.t;
     const double H = std::fmin(h_cap_, rest);
     ground_bounds(C_, H, j);
     double B2, B3;
     j.power_bounds(M, B2, B3);
+    nodes_.push_back(PowerNode{e, B2, B3, si});
     // Lift-off: the safe side is x < 0.
     const Step sx = contact_step(p.t, -p.x, -p.v, j.D[2], -j.d[2], j.D[3]);
-    // Power maxima are zeros of P_def'; a step is also safe for them when P_def provably stays
-    // below the best candidate so far, since no maximum inside it could then matter.
-    const double sp = (P1 > 0.0 || (P1 == 0.0 && P2 >= 0.0)) ? 1.0 : -1.0;
-    const Step sw = root_step(p.t, sp * P1, sp * P2, B3);
-    const double best = out_.peak_power;
-    const double h_level = P < best ? safe_step(best - P, -P1, B2) : 0.0;
-    const double hw = std::fmax(sw.h, h_level);
-    double h = std::fmin(std::fmin(sx.h, hw), H);
+    double h = std::fmin(sx.h, H);
     // The floor keeps a tangency from stalling the stepping; a final Newton step needs none.
-    const bool newton = (h == sx.h && sx.newton) || (h == sw.h && sw.newton);
+    const bool newton = h == sx.h && sx.newton;
     if (h < kStepFloor && !newton) h = kStepFloor;
     h = std::fmin(h, rest);
     const double t_new = h >= rest ? M.T : p.t + h;
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
-    // Unless the step honoured P''s own bound (or was the floor), P' may have changed sign twice.
-    const bool power_tracked = h <= std::fmax(sw.h, kStepFloor);
     ground_derivatives(M, C_, q, j);
-    j.power(M, P, P1, P2);
-    // Power first, in CVODE's order of root reports.
-    if (power_tracked && sp > 0.0 && P1 <= 0.0) rec_.power_max(q.t, q.state(), phase);
-    if (q.x > 0.0) return Outcome{End::liftoff, q.t, State{0.0, q.v}};
-    if (t_new == M.T) return Outcome{End::stop, M.T, q.state()};
+    e.t = q.t;
+    j.power(M, e.P, e.P1, e.P2);
+    if (q.x > 0.0 || t_new == M.T) {
+      nodes_.push_back(PowerNode{e, 0.0, 0.0, si});
+      if (q.x > 0.0) return Outcome{End::liftoff, q.t, State{0.0, q.v}};
+      return Outcome{End::stop, M.T, q.state()};
+    }
     p = q;
   }
+}
+
+PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B2, double& B3) {
+  const Point q = seg.at(t);
+  Jet j;
+  ground_derivatives(M_, C_, q, j);
+  PowerEnd e{t, 0, 0, 0};
+  j.power(M_, e.P, e.P1, e.P2);
+  ground_bounds(C_, H, j);
+  j.power_bounds(M_, B2, B3);
+  return e;
+}
+
+void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b) {
+  // P_def is concave on [a, b] with P_def'(a) > 0 > P_def'(b): its maximum is the one root of
+  // P_def' there. Safeguarded Halley from the secant point; the value is converged once the
+  // quadratic deficit P'^2 / (2 |P''|) is below round-off.
+  double lo = a.t, hi = b.t;
+  double t = a.t + (b.t - a.t) * (a.P1 / (a.P1 - b.P1));
+  if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+  double& best = out_.peak_power;
+  for (int i = 0; i < 60; ++i) {
+    const Point q = seg.at(t);
+    Jet j;
+    ground_derivatives(M_, C_, q, j);
+    double P, P1, P2;
+    j.power(M_, P, P1, P2);
+    if (P > best) best = P;
+    if (P1 > 0.0) lo = t;
+    else hi = t;
+    if (P2 < 0.0 && P1 * P1 <= 2e-16 * -P2 * std::fabs(P)) return;  // converged
+    if (hi - lo <= 4e-16 * std::fmax(1.0, hi)) return;
+    const double P3 = j.power3(M_);
+    const double newton = -P1 / P2;
+    const double den = 1.0 - 0.5 * newton * P3 / P2;
+    double tn = t + (den > 0.5 && den < 2.0 ? newton / den : newton);
+    if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
+    t = tn;
+  }
+}
+
+void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth) {
+  double& best = out_.peak_power;
+  if (power_upper(a, b, B2, B3) <= best) return;
+  const double h = b.t - a.t;
+  if (0.5 * (a.P2 + b.P2 + B3 * h) < 0.0) {  // P_def'' < 0 on [a, b]: one maximum at most
+    if (a.P1 > 0.0 && b.P1 < 0.0) polish_power_max(seg, a, b);
+    return;  // otherwise it is at an end, a node already counted
+  }
+  if (depth >= 64 || h <= 1e-15 * std::fmax(1.0, b.t)) return;  // the bound is then round-off above the ends
+  double B2m, B3m;
+  const PowerEnd m = power_at(seg, a.t + 0.5 * h, b.t - (a.t + 0.5 * h), B2m, B3m);
+  if (m.P > best) best = m.P;
+  B2m = std::fmin(B2m, B2);
+  B3m = std::fmin(B3m, B3);
+  if (a.P >= b.P) {
+    refine(seg, a, m, B2, B3, depth + 1);
+    refine(seg, m, b, B2m, B3m, depth + 1);
+  } else {
+    refine(seg, m, b, B2m, B3m, depth + 1);
+    refine(seg, a, m, B2, B3, depth + 1);
+  }
+}
+
+void Case::power_search() {
+  // The supremum of P_def over the running ground segments: every node counts; an interval
+  // between nodes is dropped once its bound is below the best value so far, else halved, and a
+  // maximum inside a provably concave interval is polished. The interval next to the largest node
+  // value, on the side P_def rises to, goes first, so that the best value is high early.
+  const std::size_t n = nodes_.size();
+  if (n == 0) return;
+  double& best = out_.peak_power;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (nodes_[i].e.P > best) best = nodes_[i].e.P;
+    if (nodes_[i].e.P > nodes_[k].e.P) k = i;
+  }
+  const auto interval = [&](std::size_t i) {
+    if (i + 1 >= n || nodes_[i].seg != nodes_[i + 1].seg) return;
+    refine(segs_[nodes_[i].seg], nodes_[i].e, nodes_[i + 1].e, nodes_[i].B2, nodes_[i].B3, 0);
+  };
+  const std::size_t first = nodes_[k].e.P1 >= 0.0 || k == 0 ? k : k - 1;
+  interval(first);
+  for (std::size_t i = 0; i + 1 < n; ++i)
+    if (i != first) interval(i);
 }
 
 Outcome Case::air_running(double t0, State s0) {
@@ -515,20 +679,26 @@ Outcome Case::air_running(double t0, State s0) {
 
 void Case::air_power_maxima(const AirSegment& seg, double ta, double tb) {
   // In the air P_def = -m g v_cm + mu x_a' x_a'' with v_cm' = -g, so P_def' = m g^2 - mu A^2 w^4
-  // cos(2 theta): its downward zeros are at theta = -acos(r)/2 + n pi, r = m g^2 / (mu A^2 w^4).
+  // cos(2 theta): its downward zeros are at theta = -acos(r)/2 + n pi, r = m g^2 / (mu A^2 w^4),
+  // where mu x_a' x_a'' = mu A^2 w^3 sqrt(1 - r^2) / 2. As v_cm only falls, the last of them
+  // in (ta, tb) is the largest.
   const Model& M = M_;
   const double mu = M.m_a * M.m_p / M.m;
-  const double amp = mu * M.A * M.A * std::pow(M.w, 4);
+  const double w2 = M.w * M.w;
+  const double amp = mu * M.A * M.A * w2 * w2;
   if (!(amp > 0.0)) return;
   const double r = M.m * M.g * M.g / amp;
   if (!(r < 1.0)) return;
   const double half = 0.5 * std::acos(r);
-  const Phase phase{false, true};
-  for (double n = std::floor((M.w * ta + M.phi + half) / M_PI);; n += 1.0) {
-    const double t = (n * M_PI - half - M.phi) / M.w;
-    if (t >= tb) break;
-    if (t > ta) rec_.power_max(t, seg.at(t).state(), phase);
-  }
+  const auto at_n = [&](double n) { return (n * M_PI - half - M.phi) / M.w; };
+  double n = std::ceil((M.w * tb + M.phi + half) / M_PI);
+  while (n > -1e300 && at_n(n) >= tb) n -= 1.0;
+  const double t = at_n(n);
+  if (!(t > ta && t < tb)) return;
+  const Point p0 = seg.start();
+  const double vcm = p0.v + M.ma_m * M.A * M.w * p0.c - M.g * (t - ta);
+  const double P = -M.m * M.g * vcm + 0.5 * mu * M.A * M.A * w2 * M.w * std::sqrt((1.0 - r) * (1.0 + r));
+  if (P > out_.peak_power) out_.peak_power = P;
 }
 
 template <class F>
@@ -669,6 +839,7 @@ void Case::run() {
 void ExactSolver::run(const Model& model, JumpResult& out) const {
   Case c(model, options_, out);
   c.run();
+  c.power_search();
 }
 
 }  // namespace liftoff::detail
