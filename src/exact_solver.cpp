@@ -39,6 +39,11 @@ constexpr double kStepFloor = 1e-14;  // [s] smallest step, so that a tangency c
 constexpr double kNewtonTol = 1e-17;  // [s] Newton's predicted error below which its step is taken
 constexpr double kTwoPi = 2.0 * M_PI;
 
+// std::fmax and std::fmin with their NaN rule (a NaN argument loses), inlined: without
+// -ffast-math the std versions are library calls.
+inline double fmax_(double a, double b) { return (a > b || b != b) ? a : b; }
+inline double fmin_(double a, double b) { return (a < b || b != b) ? a : b; }
+
 // Minimal complex arithmetic: std::complex's operator* calls __muldc3 (inf/NaN recovery) unless
 // -ffast-math, which costs more than the rest of an evaluation.
 struct Cx {
@@ -83,12 +88,12 @@ struct Step {
 // Newton's prediction is certain to kNewtonTol, Newton's step plus twice its error bound and an
 // ulp, which lands on the far side of the root.
 inline Step root_step(double t, double F, double dF, double b) {
-  const double h = safe_step(std::fmax(F, 0.0), dF, b);
+  const double h = safe_step(fmax_(F, 0.0), dF, b);
   if (!(F > 0.0) || !(dF < 0.0)) return {h, false};
   const double n = F / -dF;  // >= h: the worst-case parabola lies below the tangent
   const double err = 0.5 * b * n * n / -dF;
   if (!(err <= kNewtonTol)) return {h, false};
-  return {n + 2.0 * err + 4.5e-16 * std::fmax(1.0, t + n), true};
+  return {n + 2.0 * err + 4.5e-16 * fmax_(1.0, t + n), true};
 }
 
 // Step for a contact function at an event restart, where it starts at exactly 0 with zero slope
@@ -353,7 +358,7 @@ void ground_bounds(const GroundConstants& C, double H, Jet& j) {
     fwk *= C.w;
   }
   j.D[0] = N[0] / C.w0;
-  for (int k = 1; k < 5; ++k) j.D[k] = std::fmin(N[k - 1], N[k] / C.w0);
+  for (int k = 1; k < 5; ++k) j.D[k] = fmin_(N[k - 1], N[k] / C.w0);
   j.D[5] = N[4];
 }
 
@@ -426,19 +431,19 @@ struct PowerNode {
 // critical points of the cubic.
 inline double cubic_max(double P, double P1, double P2, double B3, double S) {
   const auto val = [&](double s) { return P + s * (P1 + s * (0.5 * P2 + s * (B3 / 6.0))); };
-  double m = std::fmax(P, val(S));
+  double m = fmax_(P, val(S));
   const double a = 0.5 * B3, b = P2, c = P1;  // derivative a s^2 + b s + c
   if (a > 0.0) {
     const double disc = b * b - 4.0 * a * c;
     if (disc >= 0.0) {
       const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
       const double r1 = q / a, r2 = q != 0.0 ? c / q : 0.0;
-      if (r1 > 0.0 && r1 < S) m = std::fmax(m, val(r1));
-      if (r2 > 0.0 && r2 < S) m = std::fmax(m, val(r2));
+      if (r1 > 0.0 && r1 < S) m = fmax_(m, val(r1));
+      if (r2 > 0.0 && r2 < S) m = fmax_(m, val(r2));
     }
   } else if (b != 0.0) {
     const double r = -c / b;
-    if (r > 0.0 && r < S) m = std::fmax(m, val(r));
+    if (r > 0.0 && r < S) m = fmax_(m, val(r));
   }
   return m;
 }
@@ -447,9 +452,9 @@ inline double cubic_max(double P, double P1, double P2, double B3, double S) {
 // P_def'' and P_def''' there: the left half from a, the right half from b.
 inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B2, double B3) {
   const double S = 0.5 * (b.t - a.t);
-  const double la = std::fmin(cubic_max(a.P, a.P1, a.P2, B3, S), std::fmax(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S));
-  const double lb = std::fmin(cubic_max(b.P, -b.P1, b.P2, B3, S), std::fmax(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S));
-  return std::fmax(la, lb);
+  const double la = fmin_(cubic_max(a.P, a.P1, a.P2, B3, S), fmax_(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S));
+  const double lb = fmin_(cubic_max(b.P, -b.P1, b.P2, B3, S), fmax_(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S));
+  return fmax_(la, lb);
 }
 
 // One case: the event loop of CvodeSolver::run, on closed-form segments.
@@ -458,7 +463,7 @@ class Case {
   Case(const Model& M, const SolverOptions& o, JumpResult& out)
       : M_(M), o_(o), out_(out), rec_(M, o, out), C_(M), t_limit_(M.T + o.time_after_stop),
         // The Gronwall bounds grow with the horizon: an eighth of the faster period keeps them tight.
-        h_cap_(0.125 * kTwoPi / std::fmax(M.w, std::sqrt(M.k_m))) {}
+        h_cap_(0.125 * kTwoPi / fmax_(M.w, std::sqrt(M.k_m))) {}
 
   /// Runs the case from the start impulse to its end.
   void run();
@@ -486,6 +491,7 @@ class Case {
   GroundConstants C_;
   double t_limit_, h_cap_;
   long evals_ = 0;
+  bool search_stopped_ = false;  // the power search ran out of max_steps
   // The running ground segments and the nodes their event stepping evaluated, for the power
   // search after the case (thread-local buffers, reused from case to case).
   std::vector<GroundSegment>& segs_ = tl_segments();
@@ -517,18 +523,18 @@ Outcome Case::ground_running(double t0, State s0) {
   j.power(M, e.P, e.P1, e.P2);
   while (true) {
     const double rest = M.T - p.t;
-    const double H = std::fmin(h_cap_, rest);
+    const double H = fmin_(h_cap_, rest);
     ground_bounds(C_, H, j);
     double B2, B3;
     j.power_bounds(M, B2, B3);
     nodes_.push_back(PowerNode{e, B2, B3, si});
     // Lift-off: the safe side is x < 0.
     const Step sx = contact_step(p.t, -p.x, -p.v, j.D[2], -j.d[2], j.D[3]);
-    double h = std::fmin(sx.h, H);
+    double h = fmin_(sx.h, H);
     // The floor keeps a tangency from stalling the stepping; a final Newton step needs none.
     const bool newton = h == sx.h && sx.newton;
     if (h < kStepFloor && !newton) h = kStepFloor;
-    h = std::fmin(h, rest);
+    h = fmin_(h, rest);
     const double t_new = h >= rest ? M.T : p.t + h;
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
@@ -565,6 +571,10 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
   if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
   double& best = out_.peak_power;
   for (int i = 0; i < 60; ++i) {
+    if (over_steps()) {
+      search_stopped_ = true;
+      return;
+    }
     const Point q = seg.at(t);
     Jet j;
     ground_derivatives(M_, C_, q, j);
@@ -574,7 +584,7 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
     if (P1 > 0.0) lo = t;
     else hi = t;
     if (P2 < 0.0 && P1 * P1 <= 2e-16 * -P2 * std::fabs(P)) return;  // converged
-    if (hi - lo <= 4e-16 * std::fmax(1.0, hi)) return;
+    if (hi - lo <= 4e-16 * fmax_(1.0, hi)) return;
     const double P3 = j.power3(M_);
     const double newton = -P1 / P2;
     const double den = 1.0 - 0.5 * newton * P3 / P2;
@@ -586,18 +596,23 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
 
 void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth) {
   double& best = out_.peak_power;
-  if (power_upper(a, b, B2, B3) <= best) return;
+  // A NaN bound (non-finite input) is dropped too; the evaluations count against max_steps.
+  if (!(power_upper(a, b, B2, B3) > best) || search_stopped_) return;
   const double h = b.t - a.t;
   if (0.5 * (a.P2 + b.P2 + B3 * h) < 0.0) {  // P_def'' < 0 on [a, b]: one maximum at most
     if (a.P1 > 0.0 && b.P1 < 0.0) polish_power_max(seg, a, b);
     return;  // otherwise it is at an end, a node already counted
   }
-  if (depth >= 64 || h <= 1e-15 * std::fmax(1.0, b.t)) return;  // the bound is then round-off above the ends
+  if (depth >= 64 || h <= 1e-15 * fmax_(1.0, b.t)) return;  // the bound is then round-off above the ends
+  if (over_steps()) {
+    search_stopped_ = true;
+    return;
+  }
   double B2m, B3m;
   const PowerEnd m = power_at(seg, a.t + 0.5 * h, b.t - (a.t + 0.5 * h), B2m, B3m);
   if (m.P > best) best = m.P;
-  B2m = std::fmin(B2m, B2);
-  B3m = std::fmin(B3m, B3);
+  B2m = fmin_(B2m, B2);
+  B3m = fmin_(B3m, B3);
   if (a.P >= b.P) {
     refine(seg, a, m, B2, B3, depth + 1);
     refine(seg, m, b, B2m, B3m, depth + 1);
@@ -628,6 +643,10 @@ void Case::power_search() {
   interval(first);
   for (std::size_t i = 0; i + 1 < n; ++i)
     if (i != first) interval(i);
+  if (search_stopped_ && out_.status == Status::ok) {
+    out_.status = Status::step_limit;
+    out_.message = "more than max_steps = " + std::to_string(o_.max_steps) + " steps (in the peak-power search)";
+  }
 }
 
 Outcome Case::air_running(double t0, State s0) {
@@ -645,10 +664,10 @@ Outcome Case::air_running(double t0, State s0) {
     const Step sx = contact_step(p.t, p.x, p.v, bx, a, bv);
     const double sv = (p.v > 0.0 || (p.v == 0.0 && a > 0.0)) ? 1.0 : -1.0;
     const Step svs = root_step(p.t, sv * p.v, sv * a, bv);
-    double h = std::fmin(sx.h, svs.h);
+    double h = fmin_(sx.h, svs.h);
     const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
     if (h < kStepFloor && !newton) h = kStepFloor;
-    h = std::fmin(h, rest);
+    h = fmin_(h, rest);
     const double t_new = h >= rest ? M.T : p.t + h;
     if (over_steps()) {
       o = Outcome{End::step_limit, p.t, p.state()};
@@ -713,7 +732,7 @@ double Case::polish_increasing(double lo, double hi, F&& f) {
     double fn, dn;
     f(tn, fn, dn);
     (fn > 0.0 ? hi : lo) = tn;
-    const bool done = std::fabs(tn - t) <= 4e-16 * std::fmax(1.0, tn) || hi - lo <= 4e-16 * std::fmax(1.0, hi);
+    const bool done = std::fabs(tn - t) <= 4e-16 * fmax_(1.0, tn) || hi - lo <= 4e-16 * fmax_(1.0, hi);
     t = tn;
     fv = fn;
     df = dn;
@@ -733,7 +752,7 @@ Outcome Case::ground_stopped(double t0, State s0) {
   Point lo = seg.start();
   for (int n = 0;; ++n) {
     const double te = n == 0 ? t0 + z.first : t0 + z.first + n * z.period;  // 0 * inf is NaN
-    const double thi = std::fmin(te, t_limit_);
+    const double thi = fmin_(te, t_limit_);
     if (over_steps()) return Outcome{End::step_limit, lo.t, lo.state()};
     const Point hi = seg.at(thi);
     if (hi.x > 0.0 && hi.x > lo.x) {
