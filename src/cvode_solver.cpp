@@ -241,6 +241,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
     }
     const State s = current(t);
     if (flag == CV_ROOT_RETURN) {
+      const long restarts = out.stats.restarts;
       int info[kRoots] = {0, 0, 0, 0};
       CVodeGetRootInfo(mem_.get(), info);
       if (info[kPower] != 0) rec.power_max(t, s, phase_);
@@ -263,10 +264,12 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
           touch_down(tc, interpolate(tc));
         }
       }
-      continue;
+      // A root exactly at tout that needed no restart (a P_def maximum, an apex) is reported
+      // again by every later call to the same tout: go on as if tout was reached, or it loops.
+      if (done || out.stats.restarts != restarts || t < tout) continue;
     }
-    if (t < tstop) {  // a trajectory sample time
-      rec.sample(t, s, phase_);
+    if (t < tstop) {  // a trajectory sample time (unless an event at t already took its row)
+      if (rec.next_sample_time() <= t) rec.sample(t, s, phase_);
       continue;
     }
     // The stop time (SUNDIALS 6.4.1 reports CV_SUCCESS rather than CV_TSTOP_RETURN when tout == tstop).

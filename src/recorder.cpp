@@ -6,7 +6,8 @@
 namespace liftoff::detail {
 
 Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult& out)
-    : model_(model), out_(out), sampling_(options.trajectory), dt_(options.sample_interval) {
+    : model_(model), out_(out), sampling_(options.trajectory), dt_(options.sample_interval),
+      sample_end_(model.T + options.time_after_stop) {
   out_.clear();
 }
 

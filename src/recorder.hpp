@@ -20,11 +20,14 @@ class Recorder {
   double next_sample_time() const { return double(next_sample_) * dt_; }
   /// Records the sample row due at next_sample_time() and advances to the next.
   void sample(double t, State s, Phase p);
-  /// Records the rows due up to and including t_end along a closed-form state(t).
+  /// Records the rows due up to and including t_end along a closed-form state(t). Uniform
+  /// samples stop at the time limit T + time_after_stop, the span whose row count
+  /// Simulator::run bounds: a last ballistic flight can outlast it by far (a 1e300 m jump).
   template <class StateAt>
   void sample_until(double t_end, Phase p, StateAt&& state_at) {
     if (!sampling_) return;
-    for (double ts = next_sample_time(); ts <= t_end; ts = next_sample_time()) sample(ts, state_at(ts), p);
+    const double last = t_end < sample_end_ ? t_end : sample_end_;
+    for (double ts = next_sample_time(); ts <= last; ts = next_sample_time()) sample(ts, state_at(ts), p);
   }
 
   /// Number of hybrid events so far (lift-offs, touchdowns, apexes, stops).
@@ -60,6 +63,7 @@ class Recorder {
   JumpResult& out_;
   bool sampling_;
   double dt_;
+  double sample_end_;     // T + time_after_stop: no uniform samples after it
   long next_sample_ = 1;  // t = 0 is covered by the start event's rows
   bool stopped_ = false;  // the actuator-stop event has been recorded
   double work_ = 0.0;     // running sum for JumpResult::work

@@ -31,7 +31,7 @@ struct SolverOptions {
   double time_after_stop = 5.0;                          ///< time limit after the actuator stops [s]
   long max_steps = 200000;                               ///< most integrator steps per case
   int max_events = 10000;                                ///< most hybrid events per case
-  bool trajectory = false;                               ///< record the sampled trajectory
+  bool trajectory = false;                               ///< record the sampled trajectory (uniform samples up to T + time_after_stop, event rows always)
   double sample_interval = 1e-4;                         ///< trajectory sampling interval [s]
   std::optional<State> initial_state;                    ///< overrides the rest state x = -m g/k, v = 0 at t = 0-
 
