@@ -9,11 +9,20 @@ option(LIFTOFF_BUILD_TESTS "Build the Catch2 test suite" ${PROJECT_IS_TOP_LEVEL}
 option(LIFTOFF_BUILD_BENCH "Build the benchmark binary" ${PROJECT_IS_TOP_LEVEL})
 option(LIFTOFF_BUILD_PYTHON "Build the pybind11 extension module" OFF)
 set(LIFTOFF_SANITIZE "" CACHE STRING "Build with -fsanitize=<list>, e.g. address,undefined or thread")
+option(LIFTOFF_BUILD_FUZZ "Build the libFuzzer target fuzz/fuzz_simulate (needs clang)" OFF)
 
 if(LIFTOFF_SANITIZE)
   # Applied to everything this project builds (core, tests, bench) so reports point at our code.
   add_compile_options(-fsanitize=${LIFTOFF_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
   add_link_options(-fsanitize=${LIFTOFF_SANITIZE})
+endif()
+
+if(LIFTOFF_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LIFTOFF_BUILD_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage instrumentation for everything built here; only the fuzz target links libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS cvode nvecserial)
@@ -53,6 +62,9 @@ if(LIFTOFF_BUILD_BENCH)
 endif()
 if(LIFTOFF_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+if(LIFTOFF_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # An installable package: find_package(liftoff) gives liftoff::core.

@@ -1,0 +1,222 @@
+// libFuzzer target: arbitrary bytes become RobotParams, Actuation and SolverOptions (raw double
+// bit patterns, NaN, +/-inf, huge, tiny, zero, negative, near the paper's values), simulated
+// with both methods, and a small run_sweep. InvalidArgument is an accepted outcome; anything
+// else (another exception, a crash, a sanitizer report, a hang past -timeout) is a failure.
+//
+//   cmake -S . -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIFTOFF_BUILD_FUZZ=ON \
+//         -DLIFTOFF_SANITIZE=address,undefined && cmake --build build/fuzz --target fuzz_simulate
+//   build/fuzz/fuzz/fuzz_simulate -max_total_time=60 -timeout=10 CORPUS_DIR
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <initializer_list>
+#include <limits>
+#include <vector>
+
+#include "liftoff/error.hpp"
+#include "liftoff/simulate.hpp"
+#include "liftoff/sweep.hpp"
+
+using namespace liftoff;
+
+namespace {
+
+// A double from the input: raw bits, an edge value, or a value near `typical` (log-scale
+// factor 2^[-16, 16), sign flipped sometimes), so that many inputs pass validation and run.
+double next_double(FuzzedDataProvider& in, double typical) {
+  static constexpr double kEdges[] = {0.0,
+                                      -0.0,
+                                      1.0,
+                                      -1.0,
+                                      std::numeric_limits<double>::quiet_NaN(),
+                                      std::numeric_limits<double>::infinity(),
+                                      -std::numeric_limits<double>::infinity(),
+                                      std::numeric_limits<double>::max(),
+                                      std::numeric_limits<double>::min(),
+                                      std::numeric_limits<double>::denorm_min(),
+                                      1e300,
+                                      1e-300,
+                                      1e30,
+                                      1e-30,
+                                      1.0000000000000002,
+                                      0.9999999999999999};
+  const std::uint8_t selector = in.ConsumeIntegral<std::uint8_t>();
+  if (selector < 48) {
+    const std::uint64_t bits = in.ConsumeIntegral<std::uint64_t>();
+    double value;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
+  }
+  if (selector < 96) return kEdges[selector % (sizeof kEdges / sizeof kEdges[0])];
+  const double factor = std::ldexp(1.0, int(in.ConsumeIntegral<std::uint8_t>() % 32) - 16);
+  return (selector < 104 ? -1.0 : 1.0) * typical * factor;
+}
+
+// |x| is zero or within [1e-30, 1e30].
+bool moderate(double x) { return x == 0.0 || (std::fabs(x) >= 1e-30 && std::fabs(x) <= 1e30); }
+
+// The exact solver hangs on cases whose power bounds overflow (reported: Case::refine recurses
+// without pruning NaN/inf bounds, unbounded by max_steps). Until that is fixed it gets only
+// cases with moderate magnitudes; build with -DLIFTOFF_FUZZ_EXACT_ALL to give it every case.
+bool exact_allowed(const RobotParams& r, std::initializer_list<double> values, const SolverOptions& o) {
+#ifdef LIFTOFF_FUZZ_EXACT_ALL
+  (void)r, (void)values, (void)o;
+  return true;
+#else
+  for (double v : {r.m_a, r.m_p, r.k, r.g, r.zeta.value_or(0.0), r.c.value_or(0.0)})
+    if (!moderate(v)) return false;
+  for (double v : values)
+    if (!moderate(v)) return false;
+  if (o.initial_state && !(moderate(o.initial_state->x) && moderate(o.initial_state->v))) return false;
+  return true;
+#endif
+}
+
+RobotParams make_robot(FuzzedDataProvider& in) {
+  RobotParams r;
+  r.m_a = next_double(in, 1.003);
+  r.m_p = next_double(in, 0.175);
+  r.k = next_double(in, 5800.0);
+  switch (in.ConsumeIntegral<std::uint8_t>() % 4) {
+    case 0: r.zeta = next_double(in, 0.01); break;
+    case 1: r.zeta.reset(), r.c = next_double(in, 1.0); break;
+    case 2: r.c = next_double(in, 1.0); break;  // both: refused
+    default: r.zeta.reset(); break;              // neither: refused
+  }
+  r.g = next_double(in, 2.7);
+  r.e = next_double(in, 0.8);
+  return r;
+}
+
+Actuation make_actuation(FuzzedDataProvider& in) {
+  Actuation a;
+  a.amplitude = next_double(in, 0.004);
+  a.frequency = next_double(in, 11.0);
+  a.phase = next_double(in, 1.0);
+  a.cycles = next_double(in, 1.0);
+  return a;
+}
+
+SolverOptions make_options(FuzzedDataProvider& in) {
+  SolverOptions o;
+  o.scheme = in.ConsumeBool() ? CvodeScheme::adams_fixed_point : CvodeScheme::bdf_newton_dense;
+  if (in.ConsumeBool()) o.rtol = next_double(in, 1e-8);
+  if (in.ConsumeBool()) o.atol = next_double(in, 1e-10);
+  // Bounded work per case: at most 20000 steps (CVODE) or closed-form evaluations (exact),
+  // and sometimes an invalid limit.
+  o.max_steps = in.ConsumeIntegralInRange<long>(-2, 20000);
+  o.max_events = in.ConsumeIntegralInRange<int>(-2, 2000);
+  o.time_after_stop = in.ConsumeBool() ? next_double(in, 1.0) : 1.0;
+  if (in.ConsumeBool()) o.initial_state = State{next_double(in, -1e-3), next_double(in, 0.1)};
+  if (in.ConsumeBool()) {
+    o.trajectory = true;
+    o.sample_interval = next_double(in, 1e-3);
+  }
+  return o;
+}
+
+// A trajectory's rows are bounded by validation at 1e8; keep the fuzzer's to 1e5.
+void bound_trajectory(const Actuation& a, SolverOptions& o) {
+  if (!o.trajectory) return;
+  const double rows = (a.cycles / a.frequency + o.time_after_stop) / o.sample_interval;
+  if (!(rows < 1e5)) o.trajectory = false;
+}
+
+void check_result(const JumpResult& r) {
+  // A result always says how it ended; a failed case always says why.
+  const int s = static_cast<int>(r.status);
+  if (s < 0 || s > static_cast<int>(Status::solver_failure)) std::abort();
+  if (r.status != Status::ok && r.message.empty()) std::abort();
+  if (r.n_flights != int(r.flights.size())) std::abort();
+  if (r.events.empty() || r.events.front().kind != EventKind::start) std::abort();
+}
+
+// With LIFTOFF_FUZZ_VERBOSE set, prints each case (to read a reproducer: fuzz_simulate FILE).
+void describe(const RobotParams& r, const Actuation& a, const SolverOptions& o) {
+  if (std::getenv("LIFTOFF_FUZZ_VERBOSE") == nullptr) return;
+  std::fprintf(stderr,
+               "m_a=%.17g m_p=%.17g k=%.17g zeta=%s%.17g c=%s%.17g g=%.17g e=%.17g\n"
+               "A=%.17g f=%.17g phase=%.17g N=%.17g\n"
+               "scheme=%d rtol=%.17g atol=%.17g max_steps=%ld max_events=%d time_after_stop=%.17g "
+               "initial_state=%s(%.17g, %.17g) trajectory=%d sample_interval=%.17g\n",
+               r.m_a, r.m_p, r.k, r.zeta ? "" : "none:", r.zeta.value_or(0.0), r.c ? "" : "none:", r.c.value_or(0.0),
+               r.g, r.e, a.amplitude, a.frequency, a.phase, a.cycles, int(o.scheme), o.rtol, o.atol, o.max_steps,
+               o.max_events, o.time_after_stop, o.initial_state ? "" : "none:",
+               o.initial_state ? o.initial_state->x : 0.0, o.initial_state ? o.initial_state->v : 0.0,
+               int(o.trajectory), o.sample_interval);
+}
+
+void simulate_both(const RobotParams& robot, const Actuation& act, SolverOptions o) {
+  bound_trajectory(act, o);
+  describe(robot, act, o);
+  for (const Method m : {Method::cvode, Method::exact}) {
+    if (m == Method::exact && !exact_allowed(robot, {act.amplitude, act.frequency, act.phase, act.cycles}, o))
+      continue;
+    o.method = m;
+    try {
+      check_result(simulate(robot, act, o));
+    } catch (const InvalidArgument&) {
+      // refused input: accepted
+    }
+  }
+}
+
+void small_sweep(FuzzedDataProvider& in, const RobotParams& robot, SolverOptions o) {
+  Grid g;
+  const auto list = [&](std::vector<double>& v, double typical) {
+    v.clear();
+    const int n = in.ConsumeIntegralInRange<int>(0, 2);  // 0: an empty list, refused
+    for (int i = 0; i < n; ++i) v.push_back(next_double(in, typical));
+  };
+  list(g.frequency, 11.0);
+  list(g.phase, 1.0);
+  list(g.amplitude, 0.004);
+  list(g.cycles, 1.0);
+  SweepOptions s;
+  s.threads = in.ConsumeIntegralInRange<int>(-1, 3);
+  s.chunk = in.ConsumeBool() ? 0 : in.ConsumeIntegral<std::size_t>();
+  s.progress_interval = in.ConsumeBool() ? 0.1 : next_double(in, 0.01);
+  std::size_t progress_calls = 0;
+  s.progress = [&](std::size_t done, std::size_t total) {
+    ++progress_calls;
+    if (done > total) std::abort();
+  };
+  const Method method = in.ConsumeBool() ? Method::cvode : Method::exact;
+  o.trajectory = false;
+  o.max_steps = std::min(o.max_steps, 2000L);  // at most 16 cases
+  if (method == Method::exact) {
+    std::vector<double> all;
+    for (const auto* v : {&g.frequency, &g.phase, &g.amplitude, &g.cycles}) all.insert(all.end(), v->begin(), v->end());
+    for (double x : all)
+      if (!exact_allowed(robot, {x}, o)) return;
+    if (!exact_allowed(robot, {}, o)) return;
+  }
+  s.method = method;
+  try {
+    const SweepResult r = run_sweep(g, robot, o, s);
+    if (r.size() != g.size() || r.n_done != g.size() || r.cancelled) std::abort();
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (r.done[i] != 1) std::abort();
+      // Exactly the failed rows carry a message.
+      if ((r.status[i] != Status::ok) != (r.messages.count(i) == 1)) std::abort();
+    }
+  } catch (const InvalidArgument&) {
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  FuzzedDataProvider in(data, size);
+  const RobotParams robot = make_robot(in);
+  const Actuation act = make_actuation(in);
+  const SolverOptions options = make_options(in);
+  simulate_both(robot, act, options);
+  if (in.ConsumeBool()) small_sweep(in, robot, options);
+  return 0;
+}
