@@ -6,6 +6,7 @@ The work runs in C++ on a thread pool with the GIL released; Ctrl-C stops it wit
 
 from __future__ import annotations
 
+import operator
 import sys
 from typing import Any, Callable, Iterator, Optional, Sequence, Union
 
@@ -38,7 +39,10 @@ RESULT_COLUMNS = (
 
 def _values(name: str, value: Any) -> np.ndarray:
     """A scalar or 1-d sequence as a float64 array; ValueError naming `name` otherwise."""
-    array = np.asarray(value, dtype=np.float64)
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise type(error)(f"{name} = {value!r}: must be a number or a 1-d array of numbers ({error})") from None
     if array.ndim == 0:
         array = array.reshape(1)
     if array.ndim != 1:
@@ -52,16 +56,28 @@ def _robots(robot: Any) -> Optional[list]:
         return None
     if isinstance(robot, _core.Robot):
         return [robot]
-    robots = list(robot)
+    try:
+        robots = list(robot)
+    except TypeError:
+        raise TypeError(f"robot = {robot!r}: must be None, a Robot or a list of Robots") from None
     if not robots:
         raise ValueError("robot: empty list; give at least one Robot")
+    for i, r in enumerate(robots):
+        if not isinstance(r, _core.Robot):
+            raise TypeError(f"robot[{i}] = {r!r}: must be a Robot")
     return robots
 
 
 def _threads(threads: Optional[int]) -> Optional[int]:
-    if threads is not None and int(threads) < 0:
-        raise ValueError(f"threads = {threads}: must be >= 0 (None or 0: every hardware thread)")
-    return None if threads is None else int(threads)
+    if threads is None:
+        return None
+    try:
+        count = operator.index(threads)  # an int (or numpy integer), not 1.5 or "4"
+    except TypeError:
+        raise TypeError(f"threads = {threads!r}: must be an integer or None") from None
+    if not 0 <= count <= 2**31 - 1:
+        raise ValueError(f"threads = {threads}: must be >= 0 and < 2**31 (None or 0: every hardware thread)")
+    return count
 
 
 class _Progress:
