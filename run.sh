@@ -8,7 +8,8 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 ROOT=$PWD
 VENV=$ROOT/.venv
 APT_PACKAGES=(build-essential cmake ninja-build python3 python3-dev python3-venv
-              libsundials-dev libeigen3-dev catch2)
+              libsundials-dev libeigen3-dev catch2
+              clang libclang-rt-14-dev libomp-14-dev)  # clang + libFuzzer; SUNDIALS' CMake wants OpenMP
 PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis)
 
 log() { printf '\n== %s\n' "$*"; }
@@ -57,6 +58,27 @@ sanitized_ctest() {
   ctest --test-dir "$ROOT/build/$name" --output-on-failure -j2
 }
 
+# The libFuzzer target (fuzz/) under ASan+UBSan for about 60 s; fails on a crash, a sanitizer
+# report, a leak or a case running past 10 s. The corpus lives in build/fuzz/corpus (not
+# committed), seeded at run time; a failing input lands in build/fuzz/artifacts/.
+fuzz() {
+  local dir=$ROOT/build/fuzz
+  log "fuzz: simulate and run_sweep under libFuzzer + address,undefined for 60 s"
+  cmake -S "$ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+    -DLIFTOFF_BUILD_FUZZ=ON -DLIFTOFF_SANITIZE=address,undefined -DLIFTOFF_BUILD_TESTS=OFF -DLIFTOFF_BUILD_BENCH=OFF >/dev/null
+  cmake --build "$dir" --target fuzz_simulate
+  mkdir -p "$dir/corpus" "$dir/artifacts"
+  head -c 256 /dev/zero >"$dir/corpus/seed-edges"                  # selector 0: raw zero bits
+  printf '\x90%.0s' $(seq 256) >"$dir/corpus/seed-paper"           # selector 0x90: the paper's values
+  if ! "$dir/fuzz/fuzz_simulate" -max_total_time=60 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+      -artifact_prefix="$dir/artifacts/" "$dir/corpus" >"$dir/fuzz.log" 2>&1; then
+    tail -n 80 "$dir/fuzz.log"
+    echo "fuzz: FAILED; the input is in $dir/artifacts/ (replay: $dir/fuzz/fuzz_simulate FILE)" >&2
+    return 1
+  fi
+  grep -E "^Done|stat::number_of_executed_units" "$dir/fuzz.log" || true
+}
+
 case "${1:-}" in
   paper)
     shift
@@ -72,6 +94,7 @@ case "${1:-}" in
     ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j2
     sanitized_ctest asan address,undefined
     sanitized_ctest tsan thread
+    fuzz
     log "pytest"
     "$VENV/bin/python" -m pytest -q "$ROOT/tests/python"
     ;;
