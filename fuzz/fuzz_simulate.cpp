@@ -60,8 +60,9 @@ double next_double(FuzzedDataProvider& in, double typical) {
 // |x| is zero or within [1e-30, 1e30].
 bool moderate(double x) { return x == 0.0 || (std::fabs(x) >= 1e-30 && std::fabs(x) <= 1e30); }
 
-// The exact solver hangs on cases whose power bounds overflow (reported: Case::refine recurses
-// without pruning NaN/inf bounds, unbounded by max_steps). Until that is fixed it gets only
+// The exact solver hangs on some extreme cases (reported): Case::air_power_maxima steps
+// `n -= 1.0` from n ~ (w t + phi) / pi, which never changes once n > 2^53 (N or phase >~ 1e15),
+// and overflowing power bounds hung Case::refine before cf2eef3. Until fixed it gets only
 // cases with moderate magnitudes; build with -DLIFTOFF_FUZZ_EXACT_ALL to give it every case.
 bool exact_allowed(const RobotParams& r, std::initializer_list<double> values, const SolverOptions& o) {
 #ifdef LIFTOFF_FUZZ_EXACT_ALL
@@ -72,6 +73,8 @@ bool exact_allowed(const RobotParams& r, std::initializer_list<double> values, c
     if (!moderate(v)) return false;
   for (double v : values)
     if (!moderate(v)) return false;
+  for (double v : values)  // cycles and phase set the angle w t + phi that air_power_maxima counts in
+    if (std::fabs(v) > 1e9) return false;
   if (o.initial_state && !(moderate(o.initial_state->x) && moderate(o.initial_state->v))) return false;
   return true;
 #endif

@@ -160,7 +160,6 @@ struct OverflowRow {
   Actuation act;
   SolverOptions options;
   const char* cvode_flag;  // the flag CVODE reports
-  bool exact_hangs;        // see "exact: overflowing cases ..." below
 };
 
 std::vector<OverflowRow> overflow_table() {
@@ -175,12 +174,12 @@ std::vector<OverflowRow> overflow_table() {
   flung.initial_state = State{0.01, -1e300};
   return {
       // A w^2 = 4e295 passes validation (A w^3 is finite) but the energy overflows at t = 0.
-      {"A = 1e300 at 1 mHz", {}, test::drive(1e-3, 0.3, 1e300, 1e-3), {}, "CV_RTFUNC_FAIL", true},
-      {"g = 1e300", heavy_gravity, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL", false},
-      {"m_a = 1e300", huge_mass, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL", true},
-      {"k = 1e300", stiff, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL", false},
-      {"initial x = -1e305", {}, test::drive(8.0, 1.0), crushed, "CV_FIRST_RHSFUNC_ERR", true},
-      {"initial v = -1e300", {}, test::drive(8.0, 1.0), flung, "CV_RTFUNC_FAIL", false},
+      {"A = 1e300 at 1 mHz", {}, test::drive(1e-3, 0.3, 1e300, 1e-3), {}, "CV_RTFUNC_FAIL"},
+      {"g = 1e300", heavy_gravity, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL"},
+      {"m_a = 1e300", huge_mass, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL"},
+      {"k = 1e300", stiff, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL"},
+      {"initial x = -1e305", {}, test::drive(8.0, 1.0), crushed, "CV_FIRST_RHSFUNC_ERR"},
+      {"initial v = -1e300", {}, test::drive(8.0, 1.0), flung, "CV_RTFUNC_FAIL"},
   };
 }
 
@@ -206,18 +205,11 @@ TEST_CASE("faults: non-finite right-hand sides and root functions end with a sta
     CHECK(r.status == Status::solver_failure);
     CHECK_THAT(r.message, Catch::StartsWith(std::string(row.cvode_flag) + ": "));
   }
-  for (const OverflowRow& row : overflow_table()) {
-    if (row.exact_hangs) continue;
-    INFO(row.name << ", exact");
-    run_bounded(row, Method::exact);
-  }
 }
 
-// Hidden until fixed: since b78a323 the exact solver's peak-power refinement (Case::refine)
-// never prunes an interval whose power bound is NaN or inf, and recurses to depth 64 on both
-// halves, unbounded by max_steps: these cases hang (before it they ended with step_limit).
-// Run with: liftoff_tests "[exact-overflow]"
-TEST_CASE("exact: overflowing cases end with a status in bounded time", "[.][exact-overflow]") {
+// These hung in the exact solver's peak-power refinement between b78a323 and cf2eef3 (NaN/inf
+// bounds never pruned, recursion unbounded by max_steps).
+TEST_CASE("exact: overflowing cases end with a status in bounded time", "[hardening][faults][exact]") {
   for (const OverflowRow& row : overflow_table()) {
     INFO(row.name << ", exact");
     run_bounded(row, Method::exact);
