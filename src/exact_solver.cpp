@@ -58,7 +58,32 @@ inline Cx inverse(Cx a) {
   const double d = a.re * a.re + a.im * a.im;
   return {a.re / d, -a.im / d};
 }
-inline Cx expi(double x) { return {std::cos(x), std::sin(x)}; }
+// cos x + i sin x, inlined: Cody-Waite reduction by multiples of pi/2 (three parts, exact
+// products for |n| < 2^20) and fdlibm's kernels on |r| <= pi/4, within about an ulp of the
+// library's; libm beyond |x| = 1e5 (and for non-finite x).
+inline Cx expi(double x) {
+  if (!(std::fabs(x) <= 1e5)) return {std::cos(x), std::sin(x)};
+  const double n = std::nearbyint(x * 0.63661977236758134308);
+  const double r = ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
+  const double z = r * r;
+  const double sr = 8.33333333332248946124e-03 +
+                    z * (-1.98412698298579493134e-04 +
+                         z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)));
+  const double sn = r + z * r * (-1.66666666666666324348e-01 + z * sr);
+  const double cr = z * (4.16666666666666019037e-02 +
+                         z * (-1.38888888888741095749e-03 +
+                              z * (2.48015872894767294178e-05 +
+                                   z * (-2.75573143513906633035e-07 +
+                                        z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  const double hz = 0.5 * z, w = 1.0 - hz;
+  const double cs = w + (((1.0 - w) - hz) + z * cr);
+  switch (static_cast<long>(n) & 3) {
+    case 0: return {cs, sn};
+    case 1: return {-sn, cs};
+    case 2: return {-cs, -sn};
+    default: return {sn, -cs};
+  }
+}
 // Imaginary part of a product, without forming the real part.
 inline double im_mul(Cx a, Cx b) { return a.re * b.im + a.im * b.re; }
 
@@ -259,7 +284,7 @@ class GroundSegment {
 class AirSegment {
  public:
   AirSegment(const Model& M, double t0, State s0)
-      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v), s0_(std::sin(M.w * t0 + M.phi)), c0_(std::cos(M.w * t0 + M.phi)),
+      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v), s0_(expi(M.w * t0 + M.phi).im), c0_(expi(M.w * t0 + M.phi).re),
         xa0_(M.A * s0_), xa1_(M.A * M.w * c0_) {}
 
   /// The state at t >= t0: x = x0 + v0 tau - g tau^2 / 2 - (m_a/m)(x_a(t) - x_a(t0) - x_a'(t0) tau).
@@ -270,7 +295,8 @@ class AirSegment {
     // The actuator term by angle addition around theta0, with 1 - cos and sin(wt) - wt formed
     // without cancellation: it stays accurate relative to its own size as tau -> 0, so a contact
     // restart at x = 0 does not see round-off of x_a as motion.
-    const double sh = std::sin(0.5 * wt), ch = std::cos(0.5 * wt);
+    const Cx eh = expi(0.5 * wt);
+    const double sh = eh.im, ch = eh.re;
     const double one_minus_cos = 2.0 * sh * sh, sin_wt = 2.0 * sh * ch;
     double sin_minus = sin_wt - wt;  // sin(wt) - wt
     if (std::fabs(wt) < 0.5) {
@@ -481,6 +507,8 @@ class Case {
   bool lift_off(double t, State s, Phase& phase);
   template <class F>
   double polish_increasing(double lo, double hi, F&& f);
+  template <class F>
+  Point polish_flat(double lo, double hi, double fhi, double p, double guess, F&& f);
   // Closed-form evaluations are the unit of work, bounded by max_steps like CVODE's steps.
   bool over_steps() { return ++evals_ > o_.max_steps; }
 
@@ -741,6 +769,41 @@ double Case::polish_increasing(double lo, double hi, F&& f) {
   return t;
 }
 
+template <class F>
+Point Case::polish_flat(double lo, double hi, double fhi, double p, double guess, F&& f) {
+  // The root of an increasing f on [lo, hi] (f(lo) <= 0 < f(hi) = fhi) where hi is a turning
+  // point: f(hi) - f(t) ~ a (hi - t)^p there (p = 2 for x, 3 for the energy, whose rate -c v^2
+  // vanishes to second order), so that a root near hi is nearly multiple and plain Newton only
+  // converges linearly. Newton on g = (fhi - f)^(1/p) - fhi^(1/p), whose root is simple (g is
+  // about linear in hi - t near hi), from the model guess; bisection whenever its step leaves the
+  // bracket, which f's sign keeps.
+  const double root_fhi = p == 2.0 ? std::sqrt(fhi) : std::cbrt(fhi);
+  double t = guess > lo && guess < hi ? guess : 0.5 * (lo + hi);
+  Point q{};
+  for (int i = 0; i < 200; ++i) {
+    double fv, df;
+    q = f(t, fv, df);
+    (fv > 0.0 ? hi : lo) = t;
+    // Converged once f's own Newton step from this end of the bracket is below round-off: near a
+    // flat end df is small and that step large, so this cannot stop early there.
+    if (fv == 0.0 || (df > 0.0 && std::fabs(fv) <= 4e-16 * fmax_(1.0, t) * df)) break;
+    const double D = fhi - fv;
+    double tn = kInf;
+    if (D > 0.0 && df > 0.0) {
+      const double rD = p == 2.0 ? std::sqrt(D) : std::cbrt(D);
+      tn = t + (rD - root_fhi) * p * (D / rD) / df;  // g / -g', g' = -df D^(1/p - 1) / p
+    }
+    if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
+    const bool done = std::fabs(tn - t) <= 4e-16 * fmax_(1.0, tn) || hi - lo <= 4e-16 * fmax_(1.0, hi);
+    t = tn;
+    if (done) {
+      q = f(t, fv, df);
+      break;
+    }
+  }
+  return q;
+}
+
 Outcome Case::ground_stopped(double t0, State s0) {
   // Free damped oscillation: x is monotone between consecutive zeros of v (known in closed form)
   // and E decreases, so each interval holds at most one lift-off or one energy root. E > 0 at a
@@ -755,25 +818,41 @@ Outcome Case::ground_stopped(double t0, State s0) {
     const double thi = fmin_(te, t_limit_);
     if (over_steps()) return Outcome{End::step_limit, lo.t, lo.state()};
     const Point hi = seg.at(thi);
+    // thi is a turning point (v = 0) unless it is the time limit; |x''| there sets the guess.
+    const bool turning = te < t_limit_;
+    const double a = std::fabs(C_.w0sq * (hi.x - C_.x_eq) + 2.0 * C_.sigma * hi.v);
     if (hi.x > 0.0 && hi.x > lo.x) {
-      const double tr = polish_increasing(lo.t, thi, [&](double t, double& f, double& df) {
+      const auto fx = [&](double t, double& f, double& df) {
         const Point q = seg.at(t);
         f = q.x;
         df = q.v;
-      });
-      const Point q = seg.at(tr);
-      sample_before(rec_, tr, phase, seg);
-      return Outcome{End::liftoff, tr, State{0.0, q.v}};
+        return q;
+      };
+      Point q;
+      if (turning) {
+        q = polish_flat(lo.t, thi, hi.x, 2.0, thi - std::sqrt(2.0 * hi.x / a), fx);
+      } else {
+        q = seg.at(polish_increasing(lo.t, thi, fx));
+      }
+      sample_before(rec_, q.t, phase, seg);
+      return Outcome{End::liftoff, q.t, State{0.0, q.v}};
     }
-    if (M.energy(hi.x, hi.v) <= 0.0) {
-      const double tr = polish_increasing(lo.t, thi, [&](double t, double& f, double& df) {
+    const double Ehi = M.energy(hi.x, hi.v);
+    if (Ehi <= 0.0) {
+      const auto fe = [&](double t, double& f, double& df) {
         const Point q = seg.at(t);
         f = -M.energy(q.x, q.v);
         df = M.c * q.v * q.v;
-      });
-      const Point q = seg.at(tr);
-      sample_before(rec_, tr, phase, seg);
-      return Outcome{End::energy, tr, q.state()};
+        return q;
+      };
+      Point q;
+      if (turning) {
+        q = polish_flat(lo.t, thi, -Ehi, 3.0, thi - std::cbrt(3.0 * -Ehi / (M.c * a * a)), fe);
+      } else {
+        q = seg.at(polish_increasing(lo.t, thi, fe));
+      }
+      sample_before(rec_, q.t, phase, seg);
+      return Outcome{End::energy, q.t, q.state()};
     }
     if (thi == t_limit_) {
       sample_before(rec_, thi, phase, seg);
