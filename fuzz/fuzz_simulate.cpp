@@ -14,7 +14,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <initializer_list>
 #include <limits>
 #include <vector>
 
@@ -55,29 +54,6 @@ double next_double(FuzzedDataProvider& in, double typical) {
   if (selector < 96) return kEdges[selector % (sizeof kEdges / sizeof kEdges[0])];
   const double factor = std::ldexp(1.0, int(in.ConsumeIntegral<std::uint8_t>() % 32) - 16);
   return (selector < 104 ? -1.0 : 1.0) * typical * factor;
-}
-
-// |x| is zero or within [1e-30, 1e30].
-bool moderate(double x) { return x == 0.0 || (std::fabs(x) >= 1e-30 && std::fabs(x) <= 1e30); }
-
-// The exact solver hangs on some extreme cases (reported): Case::air_power_maxima steps
-// `n -= 1.0` from n ~ (w t + phi) / pi, which never changes once n > 2^53 (N or phase >~ 1e15),
-// and overflowing power bounds hung Case::refine before cf2eef3. Until fixed it gets only
-// cases with moderate magnitudes; build with -DLIFTOFF_FUZZ_EXACT_ALL to give it every case.
-bool exact_allowed(const RobotParams& r, std::initializer_list<double> values, const SolverOptions& o) {
-#ifdef LIFTOFF_FUZZ_EXACT_ALL
-  (void)r, (void)values, (void)o;
-  return true;
-#else
-  for (double v : {r.m_a, r.m_p, r.k, r.g, r.zeta.value_or(0.0), r.c.value_or(0.0)})
-    if (!moderate(v)) return false;
-  for (double v : values)
-    if (!moderate(v)) return false;
-  for (double v : values)  // cycles and phase set the angle w t + phi that air_power_maxima counts in
-    if (std::fabs(v) > 1e9) return false;
-  if (o.initial_state && !(moderate(o.initial_state->x) && moderate(o.initial_state->v))) return false;
-  return true;
-#endif
 }
 
 RobotParams make_robot(FuzzedDataProvider& in) {
@@ -158,8 +134,6 @@ void simulate_both(const RobotParams& robot, const Actuation& act, SolverOptions
   bound_trajectory(act, o);
   describe(robot, act, o);
   for (const Method m : {Method::cvode, Method::exact}) {
-    if (m == Method::exact && !exact_allowed(robot, {act.amplitude, act.frequency, act.phase, act.cycles}, o))
-      continue;
     o.method = m;
     try {
       check_result(simulate(robot, act, o));
@@ -192,13 +166,6 @@ void small_sweep(FuzzedDataProvider& in, const RobotParams& robot, SolverOptions
   const Method method = in.ConsumeBool() ? Method::cvode : Method::exact;
   o.trajectory = false;
   o.max_steps = std::min(o.max_steps, 2000L);  // at most 16 cases
-  if (method == Method::exact) {
-    std::vector<double> all;
-    for (const auto* v : {&g.frequency, &g.phase, &g.amplitude, &g.cycles}) all.insert(all.end(), v->begin(), v->end());
-    for (double x : all)
-      if (!exact_allowed(robot, {x}, o)) return;
-    if (!exact_allowed(robot, {}, o)) return;
-  }
   s.method = method;
   try {
     const SweepResult r = run_sweep(g, robot, o, s);

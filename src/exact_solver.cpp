@@ -739,7 +739,9 @@ void Case::air_power_maxima(const AirSegment& seg, double ta, double tb) {
   const double half = 0.5 * std::acos(r);
   const auto at_n = [&](double n) { return (n * M_PI - half - M.phi) / M.w; };
   double n = std::ceil((M.w * tb + M.phi + half) / M_PI);
-  while (n > -1e300 && at_n(n) >= tb) n -= 1.0;
+  // ceil() lands within a step or two of the last zero before tb. Past 2^53, n - 1 == n and
+  // the phase is not resolved by a double at all: stop after a few steps instead of looping.
+  for (int i = 0; i < 4 && at_n(n) >= tb; ++i) n -= 1.0;
   const double t = at_n(n);
   if (!(t > ta && t < tb)) return;
   const Point p0 = seg.start();

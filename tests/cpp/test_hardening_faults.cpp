@@ -216,6 +216,25 @@ TEST_CASE("exact: overflowing cases end with a status in bounded time", "[harden
   }
 }
 
+// Drive angles 2 pi f t + phi past 2^53 pi are not resolved by a double; both methods must
+// still end. (The fuzzer, which now gives the exact method every input, found a loop in the
+// exact solver's count of the air's P_def maxima there: n - 1 == n.)
+TEST_CASE("huge phases and cycle counts end in bounded time", "[hardening][faults][exact]") {
+  // A flight of ~1e16 s under g = 1e-32 while the actuator keeps running (N = 1e30).
+  RobotParams floating;
+  floating.g = 1e-32;
+  SolverOptions aloft;
+  aloft.initial_state = State{1.0, 0.0};
+  for (const Method m : {Method::cvode, Method::exact}) {
+    for (const Actuation& act : {test::drive(8.0, 1e17), test::drive(0.086, 0.3, 0.004, 1e30)}) {
+      INFO((m == Method::exact ? "exact" : "cvode") << ": phase " << act.phase << ", cycles " << act.cycles);
+      run_bounded(OverflowRow{"huge drive angle", {}, act, {}, ""}, m);
+    }
+    INFO((m == Method::exact ? "exact" : "cvode") << ": a 1e16 s flight");
+    run_bounded(OverflowRow{"long flight", floating, test::drive(1.0, 0.3, 0.004, 1e30), aloft, ""}, m);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Each fault inside a sweep whose other rows are normal.
 
