@@ -284,8 +284,7 @@ class GroundSegment {
 class AirSegment {
  public:
   AirSegment(const Model& M, double t0, State s0)
-      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v), s0_(expi(M.w * t0 + M.phi).im), c0_(expi(M.w * t0 + M.phi).re),
-        xa0_(M.A * s0_), xa1_(M.A * M.w * c0_) {}
+      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v), s0_(expi(M.w * t0 + M.phi).im), c0_(expi(M.w * t0 + M.phi).re) {}
 
   /// The state at t >= t0: x = x0 + v0 tau - g tau^2 / 2 - (m_a/m)(x_a(t) - x_a(t0) - x_a'(t0) tau).
   Point at(double t) const {
@@ -316,7 +315,7 @@ class AirSegment {
 
  private:
   const Model& M_;
-  double t0_, x0_, v0_, s0_, c0_, xa0_, xa1_;
+  double t0_, x0_, v0_, s0_, c0_;
 };
 
 // Derivatives d[k] = x^(k) (d[0] = x - x_eq on the ground) at a point, and bounds D[k] on them

@@ -263,7 +263,7 @@ def run_paper(args: argparse.Namespace) -> int:
 def _solver_options(p: argparse.ArgumentParser, method_default: str = "cvode") -> None:
     p.add_argument("--method", choices=METHODS if method_default != "auto" else ("auto",) + METHODS,
                    default=method_default, help=f"integration method (default {method_default})")
-    p.add_argument("--rtol", type=number, default=None, help="CVODE relative tolerance (default: the core's 1e-10)")
+    p.add_argument("--rtol", type=number, default=None, help="CVODE relative tolerance (default: the core's 3e-10)")
     p.add_argument("--atol", type=number, default=None, help="CVODE absolute tolerance (default: the core's 1e-12)")
 
 

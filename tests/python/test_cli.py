@@ -162,3 +162,56 @@ def test_paper_falls_back_to_cvode_without_exact(tmp_path, monkeypatch, capsys):
     assert run(["paper", "--quick", "--quiet", "--out", tmp_path]) == 0
     report = (tmp_path / "report.md").read_text(encoding="utf-8")
     assert "method: **cvode** (rtol = 1e-10, atol = 1e-12)" in report
+
+
+# Every numeric option of every subcommand, with the values each must refuse.
+_BASE = {
+    "simulate": ["simulate", "--frequency", "8", "--phase", "0"],
+    "sweep": ["sweep", "--frequency", "8", "--phase", "0", "--out", "x.csv"],
+    "amin": ["amin", "--frequency", "8", "--phase", "0", "--quiet"],
+}
+_OPTIONS = {
+    "simulate": {"--frequency": "positive", "--phase": "finite", "--amplitude": "nonnegative",
+                 "--cycles": "positive", "--rtol": "positive", "--atol": "positive"},
+    "sweep": {"--frequency": "positive", "--phase": "finite", "--amplitude": "nonnegative",
+              "--cycles": "positive", "--rtol": "positive", "--atol": "positive"},
+    "amin": {"--frequency": "positive", "--phase": "finite", "--cycles": "positive", "--resolution": "positive",
+             "--amplitude-max": "positive", "--rtol": "positive", "--atol": "positive"},
+}
+_BAD = {
+    "finite": ["nan", "inf", "-inf", "abc"],
+    "nonnegative": ["nan", "inf", "-inf", "-1", "abc"],
+    "positive": ["nan", "inf", "-inf", "0", "-1", "abc"],
+}
+_TABLE = [
+    (command, option, value)
+    for command, options in _OPTIONS.items()
+    for option, kind in options.items()
+    for value in _BAD[kind]
+]
+
+
+def _replace(argv: list[str], option: str, value: str) -> list[str]:
+    argv = list(argv)
+    if option in argv:
+        argv[argv.index(option) + 1] = value
+    else:
+        argv += [option, value]
+    return argv
+
+
+@pytest.mark.parametrize("command, option, value", _TABLE)
+def test_every_numeric_option_refuses_bad_values(command, option, value, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    message = usage_error(_replace(_BASE[command], option, value), capsys)
+    # The message names the option (or the core's parameter name, which is the option's stem).
+    assert option in message or option.lstrip("-").replace("-", "_") in message, message
+    assert not any(tmp_path.iterdir()), "a refused command must write nothing"
+
+
+@pytest.mark.parametrize("command", ["sweep", "amin"])
+@pytest.mark.parametrize("value", ["-1", "abc", "1.5", "nan"])
+def test_threads_must_be_a_nonnegative_integer(command, value, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    message = usage_error(_replace(_BASE[command], "--threads", value), capsys)
+    assert "threads" in message, message
