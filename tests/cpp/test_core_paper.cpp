@@ -52,7 +52,8 @@ TEST_CASE("results converge as rtol shrinks", "[accuracy]") {
 namespace {
 
 // Relative h_max errors over a third of the paper grid against the exact (closed-form) solver.
-std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, double* worst_t_liftoff) {
+std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, double* worst_t_liftoff,
+                                double* worst_peak_power = nullptr) {
   const RobotParams robot;
   SolverOptions exact;
   exact.method = Method::exact;
@@ -69,6 +70,8 @@ std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, d
       if (r.mode != rr.mode || r.n_flights != rr.n_flights) ++*mismatches;
       if (rr.h_max > 0.0) errors.push_back(std::fabs(r.h_max - rr.h_max) / rr.h_max);
       if (rr.n_flights > 0) *worst_t_liftoff = std::max(*worst_t_liftoff, std::fabs(r.t_liftoff - rr.t_liftoff));
+      if (worst_peak_power)
+        *worst_peak_power = std::max(*worst_peak_power, std::fabs(r.peak_power - rr.peak_power) / rr.peak_power);
     }
   }
   std::sort(errors.begin(), errors.end());
@@ -77,14 +80,16 @@ std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, d
 
 }  // namespace
 
-TEST_CASE("default tolerances: h_max within 1e-6, modes and lift-off times right", "[accuracy]") {
+TEST_CASE("default tolerances: h_max within 1e-6, modes, lift-off times and peak power right", "[accuracy]") {
   int mismatches = 0;
   double dt = 0.0;
-  const std::vector<double> errors = grid_errors(SolverOptions{}, &mismatches, &dt);
+  double power = 0.0;
+  const std::vector<double> errors = grid_errors(SolverOptions{}, &mismatches, &dt, &power);
   REQUIRE(errors.size() > 800);
   CHECK(mismatches == 0);
   CHECK(errors.back() <= 1e-6);
   CHECK(dt <= 1e-8);  // lift-off times to 10 ns (the experiment resolved 1 ms)
+  CHECK(power <= 1e-7);  // the P_def maxima CVODE's root finding locates, against the closed form
 }
 
 TEST_CASE("rtol = 1e-10: h_max within 1e-8 for 95% of cases, all within 1e-6", "[accuracy]") {
