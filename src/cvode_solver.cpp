@@ -190,16 +190,17 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
     restart(t, s);
     ++out.stats.restarts;
   };
+  // Airborne with the actuator stopped: the rest is a closed-form ballistic flight.
+  auto finish_ballistic = [&](double t, State s) {
+    harvest_stats(out.stats);
+    rec.finish_ballistic(t, s);
+    done = true;
+  };
   auto lift_off = [&](double t, State s) {
     rec.liftoff(t, s);
     phase_.ground = false;
-    if (phase_.running) {
-      reinit(t, s);
-    } else {
-      harvest_stats(out.stats);
-      rec.finish_ballistic(t, s);
-      done = true;
-    }
+    if (phase_.running) reinit(t, s);
+    else finish_ballistic(t, s);
   };
   auto touch_down = [&](double t, State before) {
     const State after{before.x, M.e * before.v};
@@ -278,9 +279,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       rec.actuator_stop(s, after, phase_.ground);
       phase_.running = false;
       if (!phase_.ground) {
-        harvest_stats(out.stats);
-        rec.finish_ballistic(M.T, after);
-        done = true;
+        finish_ballistic(M.T, after);
       } else if (M.energy(after.x, after.v) <= 0.0) {
         rec.closing_event(EventKind::energy_exhausted, M.T, after, phase_);
         finish(Status::ok, M.T);
