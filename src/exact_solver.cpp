@@ -63,7 +63,8 @@ inline Cx inverse(Cx a) {
 // library's; libm beyond |x| = 1e5 (and for non-finite x).
 inline Cx expi(double x) {
   if (!(std::fabs(x) <= 1e5)) return {std::cos(x), std::sin(x)};
-  const double n = std::nearbyint(x * 0.63661977236758134308);
+  // Round to nearest by the 1.5 * 2^52 shift: |x| <= 1e5 keeps the product far below 2^51.
+  const double n = (x * 0.63661977236758134308 + 6755399441055744.0) - 6755399441055744.0;
   const double r = ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
   const double z = r * r;
   const double sr = 8.33333333332248946124e-03 +
@@ -101,6 +102,37 @@ inline double safe_step(double F, double dF, double b) {
   const double S = std::sqrt(dF * dF + 2.0 * b * F);
   if (dF >= 0.0) return b > 0.0 ? (dF + S) / b : kInf;
   return 2.0 * F / (S - dF);
+}
+
+// First positive root of F + dF s + c2 s^2 (F > 0), infinite when there is none; no cancellation.
+inline double quad_root(double F, double dF, double c2) {
+  const double disc = dF * dF - 4.0 * c2 * F;
+  if (c2 < 0.0) {
+    const double S = std::sqrt(disc);
+    return dF > 0.0 ? (dF + S) / (-2.0 * c2) : 2.0 * F / (S - dF);
+  }
+  if (dF < 0.0 && disc >= 0.0) return 2.0 * F / (std::sqrt(disc) - dF);
+  return kInf;
+}
+
+// Largest h over which f keeps its sign when f'' at the start is known exactly (d2F) and
+// |f'''| <= b3 on the step: f(s) >= g(s) = F + dF s + d2F s^2 / 2 - b3 s^3 / 6. One Newton step
+// on g from s0 estimates its first root S, which need not be accurate: on [0, S],
+// g(s) >= F + dF s + (d2F / 2 - b3 S / 6) s^2, and the first root of that quadratic, capped at
+// S, is a proven safe step. 0 when nothing is proven (or for non-finite input).
+inline double safe_step3(double F, double dF, double d2F, double b3, double s0) {
+  if (!(F > 0.0) || !(b3 > 0.0)) return 0.0;
+  double S = s0;
+  const double g = F + S * (dF + S * (0.5 * d2F - S * (b3 / 6.0)));
+  const double dg = dF + S * (d2F - 0.5 * b3 * S);
+  if (dg < 0.0) {
+    const double Sn = S - g / dg;
+    if (Sn > 0.0) S = Sn;
+  }
+  if (!(S > 0.0 && S < kInf)) return 0.0;
+  const double r = quad_root(F, dF, 0.5 * d2F - S * (b3 / 6.0));
+  if (!(r >= 0.0)) return 0.0;
+  return r < S ? r : S;
 }
 
 // A proposed step for one tracked function: how far, and whether it is the final Newton step.
@@ -376,15 +408,25 @@ void ground_derivatives(const Model& M, const GroundConstants& C, const Point& p
 // Bounds on |x^(k)| over [t, t + H] by Gronwall: the pair Y_k = (w0 d[k], d[k+1]) obeys
 // Y_k' = S Y_k + (0, forcing^(k)) with S dissipative (Y.S Y = -2 sigma d[k+1]^2 <= 0), so
 // |Y_k(s)| <= |Y_k(t)| + F w^k H for any damping, resonance included.
-void ground_bounds(const GroundConstants& C, double H, Jet& j) {
+// The norms |Y_k(t)| come first (ground_norms) so that the bounds for several horizons cost a
+// few products each.
+void ground_norms(const GroundConstants& C, const Jet& j, double Y[5]) {
+  for (int k = 0; k < 5; ++k) Y[k] = std::sqrt(C.w0sq * j.d[k] * j.d[k] + j.d[k + 1] * j.d[k + 1]);
+}
+void ground_bounds(const GroundConstants& C, const double Y[5], double H, Jet& j) {
   double N[5], fwk = C.F;
   for (int k = 0; k < 5; ++k) {
-    N[k] = std::sqrt(C.w0sq * j.d[k] * j.d[k] + j.d[k + 1] * j.d[k + 1]) + fwk * H;
+    N[k] = Y[k] + fwk * H;
     fwk *= C.w;
   }
   j.D[0] = N[0] / C.w0;
   for (int k = 1; k < 5; ++k) j.D[k] = fmin_(N[k - 1], N[k] / C.w0);
   j.D[5] = N[4];
+}
+void ground_bounds(const GroundConstants& C, double H, Jet& j) {
+  double Y[5];
+  ground_norms(C, j, Y);
+  ground_bounds(C, Y, H, j);
 }
 
 // Samples the rows due strictly before t_end (a row at an event's time is the event's own).
@@ -475,8 +517,11 @@ inline double cubic_max(double P, double P1, double P2, double B3, double S) {
 
 // An upper bound of P_def on [a, b] from the Taylor expansions at both ends with the bounds on
 // P_def'' and P_def''' there: the left half from a, the right half from b.
-inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B2, double B3) {
+inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B2, double B3, double best) {
   const double S = 0.5 * (b.t - a.t);
+  // The quadratic bounds alone first: they are cheap and often enough.
+  const double qa = fmax_(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S), qb = fmax_(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S);
+  if (qa <= best && qb <= best) return fmax_(qa, qb);
   const double la = fmin_(cubic_max(a.P, a.P1, a.P2, B3, S), fmax_(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S));
   const double lb = fmin_(cubic_max(b.P, -b.P1, b.P2, B3, S), fmax_(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S));
   return fmax_(la, lb);
@@ -487,8 +532,8 @@ class Case {
  public:
   Case(const Model& M, const SolverOptions& o, JumpResult& out)
       : M_(M), o_(o), out_(out), rec_(M, o, out), C_(M), t_limit_(M.T + o.time_after_stop),
-        // The Gronwall bounds grow with the horizon: an eighth of the faster period keeps them tight.
-        h_cap_(0.125 * kTwoPi / fmax_(M.w, std::sqrt(M.k_m))) {}
+        // The Gronwall bounds grow with the horizon: a quarter of the faster period keeps them tight.
+        h_cap_(0.25 * kTwoPi / fmax_(M.w, std::sqrt(M.k_m))) {}
 
   /// Runs the case from the start impulse to its end.
   void run();
@@ -551,18 +596,28 @@ Outcome Case::ground_running(double t0, State s0) {
   while (true) {
     const double rest = M.T - p.t;
     const double H = fmin_(h_cap_, rest);
-    ground_bounds(C_, H, j);
-    double B2, B3;
-    j.power_bounds(M, B2, B3);
-    nodes_.push_back(PowerNode{e, B2, B3, si});
+    double Y[5];
+    ground_norms(C_, j, Y);
+    ground_bounds(C_, Y, H, j);
     // Lift-off: the safe side is x < 0.
-    const Step sx = contact_step(p.t, -p.x, -p.v, j.D[2], -j.d[2], j.D[3]);
+    Step sx = contact_step(p.t, -p.x, -p.v, j.D[2], -j.d[2], j.D[3]);
+    if (!sx.newton && sx.h < H) {
+      // The cubic bound with x'' exact, |x'''| <= D[3] over the horizon H.
+      const double h3 = safe_step3(-p.x, -p.v, -j.d[2], j.D[3], fmin_(H, fmax_(sx.h, kStepFloor)));
+      if (h3 > sx.h) sx.h = h3;
+    }
     double h = fmin_(sx.h, H);
     // The floor keeps a tangency from stalling the stepping; a final Newton step needs none.
     const bool newton = h == sx.h && sx.newton;
     if (h < kStepFloor && !newton) h = kStepFloor;
     h = fmin_(h, rest);
     const double t_new = h >= rest ? M.T : p.t + h;
+    // The node's bounds on P_def'' and P_def''' hold up to the next node (with a margin for the
+    // rounding of t_new - p.t).
+    ground_bounds(C_, Y, fmin_(H, (t_new - p.t) * (1.0 + 1e-9)), j);
+    double B2, B3;
+    j.power_bounds(M, B2, B3);
+    nodes_.push_back(PowerNode{e, B2, B3, si});
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
@@ -624,7 +679,7 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
 void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth) {
   double& best = out_.peak_power;
   // A NaN bound (non-finite input) is dropped too; the evaluations count against max_steps.
-  if (!(power_upper(a, b, B2, B3) > best) || search_stopped_) return;
+  if (!(power_upper(a, b, B2, B3, best) > best) || search_stopped_) return;
   const double h = b.t - a.t;
   if (0.5 * (a.P2 + b.P2 + B3 * h) < 0.0) {  // P_def'' < 0 on [a, b]: one maximum at most
     if (a.P1 > 0.0 && b.P1 < 0.0) polish_power_max(seg, a, b);
@@ -688,9 +743,11 @@ Outcome Case::air_running(double t0, State s0) {
     const double rest = M.T - p.t;
     const double a = -M.g + F * p.s;
     // Touchdown: the safe side is x > 0. Apexes: zeros of v (both ways, only downward ones count).
-    const Step sx = contact_step(p.t, p.x, p.v, bx, a, bv);
+    Step sx = contact_step(p.t, p.x, p.v, bx, a, bv);
     const double sv = (p.v > 0.0 || (p.v == 0.0 && a > 0.0)) ? 1.0 : -1.0;
-    const Step svs = root_step(p.t, sv * p.v, sv * a, bv);
+    Step svs = root_step(p.t, sv * p.v, sv * a, bv);
+    // The cubic bounds with x'' and x''' exact at the point: |x'''| <= F w, |x''''| <= F w^2.
+    if (!svs.newton) svs.h = fmax_(svs.h, safe_step3(sv * p.v, sv * a, sv * F * M.w * p.c, bv * M.w, fmax_(svs.h, kStepFloor)));
     double h = fmin_(sx.h, svs.h);
     const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
     if (h < kStepFloor && !newton) h = kStepFloor;
