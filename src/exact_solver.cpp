@@ -690,8 +690,13 @@ void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b
     search_stopped_ = true;
     return;
   }
+  // Split at the secant root of P_def' when [a, b] brackets a maximum (it lands near the
+  // maximum, which raises best and leaves a short interval around it), else halve.
+  double frac = 0.5;
+  if (a.P1 > 0.0 && b.P1 < 0.0) frac = fmin_(0.75, fmax_(0.25, a.P1 / (a.P1 - b.P1)));
+  const double tm = a.t + frac * h;
   double B2m, B3m;
-  const PowerEnd m = power_at(seg, a.t + 0.5 * h, b.t - (a.t + 0.5 * h), B2m, B3m);
+  const PowerEnd m = power_at(seg, tm, b.t - tm, B2m, B3m);
   if (m.P > best) best = m.P;
   B2m = fmin_(B2m, B2);
   B3m = fmin_(B3m, B3);
