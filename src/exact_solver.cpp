@@ -172,7 +172,7 @@ enum class Regime { light, under, critical, over };
 
 // The ground closed form's constants for one case (x = x_eq + u; the forcing F sin(w t + phi)).
 struct GroundConstants {
-  double sigma, w0, w0sq, wd = 0.0, kappa = 0.0, F, w, phi, x_eq;
+  double sigma, w0, w0sq, inv_w0, wd = 0.0, kappa = 0.0, F, w, phi, x_eq;
   Regime regime;
   // Light damping (zeta < 1/2): the forced response through the poles lambda, conj(lambda).
   Cx lam{0, 0}, d1{0, 0}, inv_d1{0, 0}, inv_d2{0, 0}, inv_2iwd{0, 0};
@@ -180,7 +180,7 @@ struct GroundConstants {
   Cx X{0, 0};
 
   explicit GroundConstants(const Model& M)
-      : sigma(0.5 * M.c_m), w0(std::sqrt(M.k_m)), w0sq(M.k_m), F(M.ma_m * M.A * M.w * M.w), w(M.w),
+      : sigma(0.5 * M.c_m), w0(std::sqrt(M.k_m)), w0sq(M.k_m), inv_w0(1.0 / std::sqrt(M.k_m)), F(M.ma_m * M.A * M.w * M.w), w(M.w),
         phi(M.phi), x_eq(-M.g / M.k_m) {
     const double zeta = sigma / w0;
     if (zeta < 0.5) regime = Regime::light;
@@ -419,8 +419,8 @@ void ground_bounds(const GroundConstants& C, const double Y[5], double H, Jet& j
     N[k] = Y[k] + fwk * H;
     fwk *= C.w;
   }
-  j.D[0] = N[0] / C.w0;
-  for (int k = 1; k < 5; ++k) j.D[k] = fmin_(N[k - 1], N[k] / C.w0);
+  j.D[0] = N[0] * C.inv_w0;
+  for (int k = 1; k < 5; ++k) j.D[k] = fmin_(N[k - 1], N[k] * C.inv_w0);
   j.D[5] = N[4];
 }
 void ground_bounds(const GroundConstants& C, double H, Jet& j) {
