@@ -58,7 +58,7 @@ void print_help() {
       "  --repeat N      runs per configuration; the best time is reported (default 3)\n"
       "  --threads LIST  comma-separated thread counts, e.g. 1,2,4 (default: 1 and every\n"
       "                  hardware thread); speed-up and efficiency are relative to the first\n"
-      "  --method M      cvode, exact or all (default all; exact is skipped if not built)\n"
+      "  --method M      cvode, exact or all (default all)\n"
       "  --no-schemes    skip the single-thread CVODE Adams vs BDF comparison\n"
       "  --no-amin       skip the min_amplitude part\n"
       "  --quick         a 28 x 15 grid, 12 A_min frequencies and one repeat (a smoke test)\n"
@@ -138,22 +138,6 @@ liftoff::Grid paper_grid(bool quick) {
   grid.amplitude = {0.004};
   grid.cycles = {1.0};
   return grid;
-}
-
-// True if the method is built; the exact solver may only say "not available" when it runs.
-bool available(liftoff::Method method) {
-  liftoff::SolverOptions options;
-  options.method = method;
-  try {
-    liftoff::Simulator sim(options);
-    liftoff::Actuation act;
-    act.frequency = 10.0;
-    sim.run({}, act);
-    return true;
-  } catch (const liftoff::InvalidArgument& e) {
-    std::printf("method %s skipped: %s\n", method_name(method), e.what());
-    return false;
-  }
 }
 
 double seconds_since(clock_type::time_point t0) {
@@ -312,9 +296,7 @@ void write_json(const Config& cfg, const std::vector<Run>& runs, const std::stri
 int main(int argc, char** argv) {
   try {
     const Config cfg = parse(argc, argv);
-    std::vector<liftoff::Method> methods;
-    for (auto m : cfg.methods)
-      if (available(m)) methods.push_back(m);
+    const std::vector<liftoff::Method>& methods = cfg.methods;
     const liftoff::Grid grid = paper_grid(cfg.quick);
     std::printf("liftoff_bench: %u hardware threads, best of %d, load average %s\n",
                 std::thread::hardware_concurrency(), cfg.repeat, load_average().c_str());

@@ -261,8 +261,7 @@ def run_paper(args: argparse.Namespace) -> int:
 
 
 def _solver_options(p: argparse.ArgumentParser, method_default: str = "cvode") -> None:
-    p.add_argument("--method", choices=METHODS if method_default != "auto" else ("auto",) + METHODS,
-                   default=method_default, help=f"integration method (default {method_default})")
+    p.add_argument("--method", choices=METHODS, default=method_default, help=f"integration method (default {method_default})")
     p.add_argument("--rtol", type=number, default=None, help="CVODE relative tolerance (default: the core's 3e-10)")
     p.add_argument("--atol", type=number, default=None, help="CVODE absolute tolerance (default: the core's 1e-12)")
 
@@ -280,8 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "fig2_height_map.png, fig3_optima.png, fig4_trajectories.png, amin.png, "
                                    "sweep.parquet, scan.parquet, amin.parquet and report.md into DIR.")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
-    p.add_argument("--method", choices=("auto",) + METHODS, default="auto",
-                   help="integration method; auto: exact where this build has it, else cvode (default auto)")
+    p.add_argument("--method", choices=METHODS, default="exact", help="integration method (default exact)")
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--quick", action="store_true", help=argparse.SUPPRESS)

@@ -13,26 +13,10 @@ import pandas as pd
 from ._core import Result, Robot, simulate
 from .sweep import min_amplitude, sweep
 
-__all__ = ["StudyConfig", "StudyResults", "exact_available", "resolve_method", "run_study"]
+__all__ = ["StudyConfig", "StudyResults", "run_study"]
 
 #: The encoder resolution of the experiment's bisection on A [m].
 ENCODER_RESOLUTION = 6.25e-6
-
-
-def exact_available() -> bool:
-    """Whether this build's simulate() accepts method='exact' (one probe case)."""
-    try:
-        simulate(Robot().f0, math.pi / 2, method="exact")
-    except ValueError:
-        return False
-    return True
-
-
-def resolve_method(method: str) -> str:
-    """'auto' becomes 'exact' where available, else 'cvode'; other names pass through."""
-    if method == "auto":
-        return "exact" if exact_available() else "cvode"
-    return method
 
 
 @dataclass
@@ -53,7 +37,7 @@ class StudyConfig:
     cycles: float = 1.0
     fig4_phase: float = math.pi / 2
     fig4_ratios: tuple = (0.54, 0.72, 1.0)
-    method: str = "auto"
+    method: str = "exact"
     rtol: Optional[float] = 1e-10
     atol: Optional[float] = 1e-12
     threads: Optional[int] = None
@@ -123,7 +107,7 @@ def run_study(config: StudyConfig, progress: bool = True, log: Callable[[str], N
     """Runs every simulation of the study and returns the tables; `log` gets one line per stage."""
     robot = Robot()
     f0 = robot.f0
-    method = resolve_method(config.method)
+    method = config.method
     tolerances = dict(rtol=config.rtol, atol=config.atol) if method == "cvode" else {}
     common = dict(method=method, threads=config.threads, progress=progress, **tolerances)
     timings: dict[str, float] = {}

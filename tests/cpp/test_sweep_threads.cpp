@@ -34,29 +34,11 @@ liftoff::SweepResult sweep_on(const Grid& grid, int threads, liftoff::Method met
   return liftoff::run_sweep(grid, {}, {}, options);
 }
 
-// True if this build has the method; else warns (so a skipped check is visible) and returns false.
-bool method_available(liftoff::Method method) {
-  liftoff::SolverOptions options;
-  options.method = method;
-  try {
-    liftoff::Simulator sim(options);
-    liftoff::Actuation act;
-    act.frequency = 10.0;
-    sim.run({}, act);  // a method that is not built may only say so when it runs
-    return true;
-  } catch (const liftoff::InvalidArgument& e) {
-    if (std::string(e.what()).find("not available") == std::string::npos) throw;
-    WARN("skipped for method " << int(method) << ": " << e.what());
-    return false;
-  }
-}
-
 }  // namespace
 
 TEST_CASE("a sweep is bit-identical on 1, 2 and 4 threads, for each method", "[sweep][determinism]") {
   const Grid grid = coarse_paper_grid(15, 12);
   for (liftoff::Method method : {liftoff::Method::cvode, liftoff::Method::exact}) {
-    if (!method_available(method)) continue;
     INFO("method " << int(method));
     const liftoff::SweepResult one = sweep_on(grid, 1, method);
     REQUIRE(one.n_done == grid.size());
@@ -177,8 +159,7 @@ TEST_CASE("a failing case keeps its row with its status and the sweep goes on", 
   for (const auto& [index, text] : result.messages) CHECK(result.status.at(index) != liftoff::Status::ok);
 }
 
-TEST_CASE("the exact method joins the sweep once it is built", "[sweep][exact]") {
-  if (!method_available(liftoff::Method::exact)) return;
+TEST_CASE("the exact method runs in a sweep", "[sweep][exact]") {
   const Grid grid = coarse_paper_grid(8, 6);
   const liftoff::SweepResult cvode = sweep_on(grid, 2, liftoff::Method::cvode);
   const liftoff::SweepResult exact = sweep_on(grid, 2, liftoff::Method::exact);

@@ -154,12 +154,8 @@ def test_value_parsing():
         cli.number("__import__('os')")
 
 
-def test_paper_falls_back_to_cvode_without_exact(tmp_path, monkeypatch, capsys):
-    from liftoff import study
-
-    monkeypatch.setattr(study, "exact_available", lambda: False)
-    assert study.resolve_method("auto") == "cvode"
-    assert run(["paper", "--quick", "--quiet", "--out", tmp_path]) == 0
+def test_paper_with_cvode_reports_its_tolerances(tmp_path, capsys):
+    assert run(["paper", "--quick", "--quiet", "--method", "cvode", "--out", tmp_path]) == 0
     report = (tmp_path / "report.md").read_text(encoding="utf-8")
     assert "method: **cvode** (rtol = 1e-10, atol = 1e-12)" in report
 

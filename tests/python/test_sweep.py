@@ -109,15 +109,6 @@ def test_progress_false_prints_nothing(capsys):
     assert captured.err == "" and captured.out == ""
 
 
-def _exact_available() -> bool:
-    try:
-        liftoff.simulate(10.0, 0.0, method="exact")
-        return True
-    except ValueError:
-        return False
-
-
-@pytest.mark.skipif(not _exact_available(), reason="the exact method is not built")
 def test_chunked_sweep_runs_in_memory_bounded_by_one_chunk():
     import resource
 
