@@ -33,6 +33,8 @@ add_library(liftoff_core
   src/actuation.cpp
   src/check.cpp
   src/cvode_solver.cpp
+  src/exact_power.cpp
+  src/exact_segments.cpp
   src/exact_solver.cpp
   src/recorder.cpp
   src/result.cpp

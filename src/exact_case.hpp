@@ -1,0 +1,92 @@
+#pragma once
+// One case of the exact solver: its event loop (exact_solver.cpp) and its peak-power search
+// (exact_power.cpp) share this state.
+
+#include <cmath>
+#include <vector>
+
+#include "exact_math.hpp"
+#include "exact_segments.hpp"
+#include "liftoff/simulate.hpp"
+#include "model.hpp"
+#include "recorder.hpp"
+
+namespace liftoff::detail {
+
+// How a segment ended.
+enum class End { liftoff, touchdown, stop, energy, time_limit, event_limit, step_limit };
+
+// The end of a segment: when, and the state there (before any jump).
+struct Outcome {
+  End end;
+  double t;
+  State s;
+};
+
+// P_def and its first two derivatives at one time of a running ground segment.
+struct PowerEnd {
+  double t, P, P1, P2;
+};
+
+// A node of the power search: P_def's jet at t, and bounds B2 >= |P_def''|, B3 >= |P_def'''| up
+// to the next node of the same segment (seg indexes Case::segs_).
+struct PowerNode {
+  PowerEnd e;
+  double B2, B3;
+  int seg;
+};
+
+// One case: the event loop of CvodeSolver::run, on closed-form segments.
+class Case {
+ public:
+  Case(const Model& M, const SolverOptions& o, JumpResult& out)
+      : M_(M), o_(o), out_(out), rec_(M, o, out), C_(M), t_limit_(M.T + o.time_after_stop),
+        // The Gronwall bounds grow with the horizon: a quarter of the faster period keeps them tight.
+        h_cap_(0.25 * kTwoPi / fmax_(M.w, std::sqrt(M.k_m))) {}
+
+  /// Runs the case from the start impulse to its end.
+  void run();
+  /// Completes peak_power with the maxima of P_def on the running ground segments.
+  void power_search();
+
+ private:
+  Outcome ground_running(double t0, State s0);
+  Outcome air_running(double t0, State s0);
+  Outcome ground_stopped(double t0, State s0);
+  void air_power_maxima(const AirSegment& seg, double ta, double tb);
+  PowerEnd power_at(const GroundSegment& seg, double t, double H, double& B2, double& B3);
+  void refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth);
+  void polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b);
+  bool lift_off(double t, State s, Phase& phase);
+  template <class F>
+  double polish_increasing(double lo, double hi, F&& f);
+  template <class F>
+  Point polish_flat(double lo, double hi, double fhi, double p, double guess, F&& f);
+  // Closed-form evaluations are the unit of work, bounded by max_steps like CVODE's steps.
+  bool over_steps() { return ++evals_ > o_.max_steps; }
+
+  const Model& M_;
+  const SolverOptions& o_;
+  JumpResult& out_;
+  Recorder rec_;
+  GroundConstants C_;
+  double t_limit_, h_cap_;
+  long evals_ = 0;
+  bool search_stopped_ = false;  // the power search ran out of max_steps
+  // The running ground segments and the nodes their event stepping evaluated, for the power
+  // search after the case (thread-local buffers, reused from case to case).
+  std::vector<GroundSegment>& segs_ = tl_segments();
+  std::vector<PowerNode>& nodes_ = tl_nodes();
+  static std::vector<GroundSegment>& tl_segments() {
+    thread_local std::vector<GroundSegment> v;
+    v.clear();
+    return v;
+  }
+  static std::vector<PowerNode>& tl_nodes() {
+    thread_local std::vector<PowerNode> v;
+    v.clear();
+    return v;
+  }
+};
+
+}  // namespace liftoff::detail

@@ -1,0 +1,69 @@
+#pragma once
+// Small numeric kernels of the exact solver, inline because every closed-form evaluation uses
+// them: NaN-aware fmax/fmin, minimal complex arithmetic, e^{ix} and phi1.
+
+#include <cmath>
+#include <limits>
+
+namespace liftoff::detail {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTwoPi = 2.0 * M_PI;
+
+// std::fmax and std::fmin with their NaN rule (a NaN argument loses), inlined: without
+// -ffast-math the std versions are library calls.
+inline double fmax_(double a, double b) { return (a > b || b != b) ? a : b; }
+inline double fmin_(double a, double b) { return (a < b || b != b) ? a : b; }
+
+// Minimal complex arithmetic: std::complex's operator* calls __muldc3 (inf/NaN recovery) unless
+// -ffast-math, which costs more than the rest of an evaluation.
+struct Cx {
+  double re, im;
+};
+inline Cx operator+(Cx a, Cx b) { return {a.re + b.re, a.im + b.im}; }
+inline Cx operator-(Cx a, Cx b) { return {a.re - b.re, a.im - b.im}; }
+inline Cx operator*(Cx a, Cx b) { return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; }
+inline Cx operator*(double s, Cx a) { return {s * a.re, s * a.im}; }
+inline Cx conj(Cx a) { return {a.re, -a.im}; }
+inline Cx inverse(Cx a) {
+  const double d = a.re * a.re + a.im * a.im;
+  return {a.re / d, -a.im / d};
+}
+// cos x + i sin x, inlined: Cody-Waite reduction by multiples of pi/2 (three parts, exact
+// products for |n| < 2^20) and fdlibm's kernels on |r| <= pi/4, within about an ulp of the
+// library's; libm beyond |x| = 1e5 (and for non-finite x).
+inline Cx expi(double x) {
+  if (!(std::fabs(x) <= 1e5)) return {std::cos(x), std::sin(x)};
+  // Round to nearest by the 1.5 * 2^52 shift: |x| <= 1e5 keeps the product far below 2^51.
+  const double n = (x * 0.63661977236758134308 + 6755399441055744.0) - 6755399441055744.0;
+  const double r = ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
+  const double z = r * r;
+  const double sr = 8.33333333332248946124e-03 +
+                    z * (-1.98412698298579493134e-04 +
+                         z * (2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)));
+  const double sn = r + z * r * (-1.66666666666666324348e-01 + z * sr);
+  const double cr = z * (4.16666666666666019037e-02 +
+                         z * (-1.38888888888741095749e-03 +
+                              z * (2.48015872894767294178e-05 +
+                                   z * (-2.75573143513906633035e-07 +
+                                        z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  const double hz = 0.5 * z, w = 1.0 - hz;
+  const double cs = w + (((1.0 - w) - hz) + z * cr);
+  switch (static_cast<long>(n) & 3) {
+    case 0: return {cs, sn};
+    case 1: return {-sn, cs};
+    case 2: return {-cs, -sn};
+    default: return {sn, -cs};
+  }
+}
+// Imaginary part of a product, without forming the real part.
+inline double im_mul(Cx a, Cx b) { return a.re * b.im + a.im * b.re; }
+
+// phi1(z) = (e^z - 1) / z by its Taylor series; used for |z| < 1/2, where 18 terms reach 1e-17.
+inline Cx phi1(Cx z) {
+  Cx r{1.0, 0.0};
+  for (int k = 18; k >= 2; --k) r = Cx{1.0, 0.0} + (1.0 / k) * (z * r);
+  return r;
+}
+
+}  // namespace liftoff::detail

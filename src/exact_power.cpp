@@ -1,0 +1,178 @@
+// The peak of P_def: a branch-and-bound search over the nodes the ground stepping kept, and the
+// closed-form maxima in the air.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "exact_case.hpp"
+
+namespace liftoff::detail {
+
+namespace {
+
+// max over 0 <= s <= S of P + P1 s + P2 s^2 / 2 + B3 s^3 / 6 (B3 >= 0): the ends and the
+// critical points of the cubic.
+inline double cubic_max(double P, double P1, double P2, double B3, double S) {
+  const auto val = [&](double s) { return P + s * (P1 + s * (0.5 * P2 + s * (B3 / 6.0))); };
+  double m = fmax_(P, val(S));
+  const double a = 0.5 * B3, b = P2, c = P1;  // derivative a s^2 + b s + c
+  if (a > 0.0) {
+    const double disc = b * b - 4.0 * a * c;
+    if (disc >= 0.0) {
+      const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+      const double r1 = q / a, r2 = q != 0.0 ? c / q : 0.0;
+      if (r1 > 0.0 && r1 < S) m = fmax_(m, val(r1));
+      if (r2 > 0.0 && r2 < S) m = fmax_(m, val(r2));
+    }
+  } else if (b != 0.0) {
+    const double r = -c / b;
+    if (r > 0.0 && r < S) m = fmax_(m, val(r));
+  }
+  return m;
+}
+
+// An upper bound of P_def on [a, b] from the Taylor expansions at both ends with the bounds on
+// P_def'' and P_def''' there: the left half from a, the right half from b.
+inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B2, double B3, double best) {
+  const double S = 0.5 * (b.t - a.t);
+  // The quadratic bounds alone first: they are cheap and often enough.
+  const double qa = fmax_(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S), qb = fmax_(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S);
+  if (qa <= best && qb <= best) return fmax_(qa, qb);
+  const double la = fmin_(cubic_max(a.P, a.P1, a.P2, B3, S), fmax_(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S));
+  const double lb = fmin_(cubic_max(b.P, -b.P1, b.P2, B3, S), fmax_(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S));
+  return fmax_(la, lb);
+}
+
+}  // namespace
+
+PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B2, double& B3) {
+  const Point q = seg.at(t);
+  Jet j;
+  ground_derivatives(M_, C_, q, j);
+  PowerEnd e{t, 0, 0, 0};
+  j.power(M_, e.P, e.P1, e.P2);
+  ground_bounds(C_, H, j);
+  j.power_bounds(M_, B2, B3);
+  return e;
+}
+
+void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b) {
+  // P_def is concave on [a, b] with P_def'(a) > 0 > P_def'(b): its maximum is the one root of
+  // P_def' there. Safeguarded Halley from the secant point; the value is converged once the
+  // quadratic deficit P'^2 / (2 |P''|) is below round-off.
+  double lo = a.t, hi = b.t;
+  double t = a.t + (b.t - a.t) * (a.P1 / (a.P1 - b.P1));
+  if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+  double& best = out_.peak_power;
+  for (int i = 0; i < 60; ++i) {
+    if (over_steps()) {
+      search_stopped_ = true;
+      return;
+    }
+    const Point q = seg.at(t);
+    Jet j;
+    ground_derivatives(M_, C_, q, j);
+    double P, P1, P2;
+    j.power(M_, P, P1, P2);
+    if (P > best) best = P;
+    if (P1 > 0.0) lo = t;
+    else hi = t;
+    if (P2 < 0.0 && P1 * P1 <= 2e-16 * -P2 * std::fabs(P)) return;  // converged
+    if (hi - lo <= 4e-16 * fmax_(1.0, hi)) return;
+    const double P3 = j.power3(M_);
+    const double newton = -P1 / P2;
+    const double den = 1.0 - 0.5 * newton * P3 / P2;
+    double tn = t + (den > 0.5 && den < 2.0 ? newton / den : newton);
+    if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
+    t = tn;
+  }
+}
+
+void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth) {
+  double& best = out_.peak_power;
+  // A NaN bound (non-finite input) is dropped too; the evaluations count against max_steps.
+  if (!(power_upper(a, b, B2, B3, best) > best) || search_stopped_) return;
+  const double h = b.t - a.t;
+  if (0.5 * (a.P2 + b.P2 + B3 * h) < 0.0) {  // P_def'' < 0 on [a, b]: one maximum at most
+    if (a.P1 > 0.0 && b.P1 < 0.0) polish_power_max(seg, a, b);
+    return;  // otherwise it is at an end, a node already counted
+  }
+  if (depth >= 64 || h <= 1e-15 * fmax_(1.0, b.t)) return;  // the bound is then round-off above the ends
+  if (over_steps()) {
+    search_stopped_ = true;
+    return;
+  }
+  // Split at the secant root of P_def' when [a, b] brackets a maximum (it lands near the
+  // maximum, which raises best and leaves a short interval around it), else halve.
+  double frac = 0.5;
+  if (a.P1 > 0.0 && b.P1 < 0.0) frac = fmin_(0.75, fmax_(0.25, a.P1 / (a.P1 - b.P1)));
+  const double tm = a.t + frac * h;
+  double B2m, B3m;
+  const PowerEnd m = power_at(seg, tm, b.t - tm, B2m, B3m);
+  if (m.P > best) best = m.P;
+  B2m = fmin_(B2m, B2);
+  B3m = fmin_(B3m, B3);
+  if (a.P >= b.P) {
+    refine(seg, a, m, B2, B3, depth + 1);
+    refine(seg, m, b, B2m, B3m, depth + 1);
+  } else {
+    refine(seg, m, b, B2m, B3m, depth + 1);
+    refine(seg, a, m, B2, B3, depth + 1);
+  }
+}
+
+void Case::power_search() {
+  // The supremum of P_def over the running ground segments: every node counts; an interval
+  // between nodes is dropped once its bound is below the best value so far, else halved, and a
+  // maximum inside a provably concave interval is polished. The interval next to the largest node
+  // value, on the side P_def rises to, goes first, so that the best value is high early.
+  const std::size_t n = nodes_.size();
+  if (n == 0) return;
+  double& best = out_.peak_power;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (nodes_[i].e.P > best) best = nodes_[i].e.P;
+    if (nodes_[i].e.P > nodes_[k].e.P) k = i;
+  }
+  const auto interval = [&](std::size_t i) {
+    if (i + 1 >= n || nodes_[i].seg != nodes_[i + 1].seg) return;
+    refine(segs_[nodes_[i].seg], nodes_[i].e, nodes_[i + 1].e, nodes_[i].B2, nodes_[i].B3, 0);
+  };
+  const std::size_t first = nodes_[k].e.P1 >= 0.0 || k == 0 ? k : k - 1;
+  interval(first);
+  for (std::size_t i = 0; i + 1 < n; ++i)
+    if (i != first) interval(i);
+  if (search_stopped_ && out_.status == Status::ok) {
+    out_.status = Status::step_limit;
+    out_.message = "more than max_steps = " + std::to_string(o_.max_steps) + " steps (in the peak-power search)";
+  }
+}
+
+void Case::air_power_maxima(const AirSegment& seg, double ta, double tb) {
+  // In the air P_def = -m g v_cm + mu x_a' x_a'' with v_cm' = -g, so P_def' = m g^2 - mu A^2 w^4
+  // cos(2 theta): its downward zeros are at theta = -acos(r)/2 + n pi, r = m g^2 / (mu A^2 w^4),
+  // where mu x_a' x_a'' = mu A^2 w^3 sqrt(1 - r^2) / 2. As v_cm only falls, the last of them
+  // in (ta, tb) is the largest.
+  const Model& M = M_;
+  const double mu = M.m_a * M.m_p / M.m;
+  const double w2 = M.w * M.w;
+  const double amp = mu * M.A * M.A * w2 * w2;
+  if (!(amp > 0.0)) return;
+  const double r = M.m * M.g * M.g / amp;
+  if (!(r < 1.0)) return;
+  const double half = 0.5 * std::acos(r);
+  const auto at_n = [&](double n) { return (n * M_PI - half - M.phi) / M.w; };
+  double n = std::ceil((M.w * tb + M.phi + half) / M_PI);
+  // ceil() lands within a step or two of the last zero before tb. Past 2^53, n - 1 == n and
+  // the phase is not resolved by a double at all: stop after a few steps instead of looping.
+  for (int i = 0; i < 4 && at_n(n) >= tb; ++i) n -= 1.0;
+  const double t = at_n(n);
+  if (!(t > ta && t < tb)) return;
+  const Point p0 = seg.start();
+  const double vcm = p0.v + M.ma_m * M.A * M.w * p0.c - M.g * (t - ta);
+  const double P = -M.m * M.g * vcm + 0.5 * mu * M.A * M.A * w2 * M.w * std::sqrt((1.0 - r) * (1.0 + r));
+  if (P > out_.peak_power) out_.peak_power = P;
+}
+
+}  // namespace liftoff::detail

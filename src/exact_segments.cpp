@@ -1,0 +1,61 @@
+#include "exact_segments.hpp"
+
+#include <cmath>
+
+// The once-per-case setup of the closed forms; the per-evaluation code is inline in the header.
+
+namespace liftoff::detail {
+
+GroundConstants::GroundConstants(const Model& M)
+    : sigma(0.5 * M.c_m), w0(std::sqrt(M.k_m)), w0sq(M.k_m), inv_w0(1.0 / std::sqrt(M.k_m)), F(M.ma_m * M.A * M.w * M.w), w(M.w),
+      phi(M.phi), x_eq(-M.g / M.k_m) {
+  const double zeta = sigma / w0;
+  if (zeta < 0.5) regime = Regime::light;
+  else if (zeta < 1.0) regime = Regime::under;
+  else if (zeta == 1.0) regime = Regime::critical;
+  else regime = Regime::over;
+  // (w0 - sigma)(w0 + sigma) rather than w0^2 - sigma^2: no cancellation near zeta = 1.
+  if (regime == Regime::light || regime == Regime::under) wd = std::sqrt((w0 - sigma) * (w0 + sigma));
+  if (regime == Regime::over) kappa = std::sqrt((sigma - w0) * (sigma + w0));
+  // zeta = 1 given as such may round to either side with wd or kappa exactly 0: critical then.
+  if ((regime == Regime::under && wd == 0.0) || (regime == Regime::over && kappa == 0.0)) regime = Regime::critical;
+  if (regime == Regime::light) {
+    lam = {-sigma, wd};
+    d1 = {sigma, w - wd};  // i w - lambda: zero at exact resonance without damping
+    if (d1.re != 0.0 || d1.im != 0.0) inv_d1 = inverse(d1);
+    inv_d2 = inverse(Cx{sigma, w + wd});  // i w - conj(lambda): never small
+    inv_2iwd = inverse(Cx{0.0, 2.0 * wd});
+  } else {
+    X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
+  }
+}
+
+VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0) {
+  // v(tau) = e^{-sigma tau} [v0 C(tau) - B S(tau)], C = cos, S = sin(wd tau)/wd continued.
+  const double B = C.sigma * v0 + C.w0sq * u0;
+  VelocityZeros z;
+  switch (C.regime) {
+    case Regime::light:
+    case Regime::under: {
+      // tan(wd tau) = v0 wd / B; atan2 keeps the small-wd limit tau -> v0 / B accurate.
+      double angle = std::atan2(v0 * C.wd, B);
+      if (!(angle > 0.0)) angle += M_PI;
+      z.period = M_PI / C.wd;
+      z.first = angle / C.wd;
+      return z;
+    }
+    case Regime::critical: {
+      const double tau = v0 / B;
+      if (tau > 0.0 && std::isfinite(tau)) z.first = tau;
+      return z;
+    }
+    case Regime::over: {
+      const double r = v0 * C.kappa / B;  // tanh(kappa tau) = r
+      if (r > 0.0 && r < 1.0) z.first = std::atanh(r) / C.kappa;
+      return z;
+    }
+  }
+  return z;
+}
+
+}  // namespace liftoff::detail

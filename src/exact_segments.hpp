@@ -1,0 +1,277 @@
+#pragma once
+// The exact solver's closed-form segments (ground, driven or free; air, driven) and the bounds
+// on their derivatives (Jet) that make its steps safe.
+
+#include <cmath>
+
+#include "exact_math.hpp"
+#include "model.hpp"
+
+#ifdef LIFTOFF_EXACT_COUNT
+namespace liftoff::detail {
+extern long g_exact_evals;  // closed-form evaluations, for profiling builds only
+}
+#define LIFTOFF_COUNT_EVAL() (++g_exact_evals)
+#else
+#define LIFTOFF_COUNT_EVAL() ((void)0)
+#endif
+
+namespace liftoff::detail {
+
+// Position, velocity and the forcing angle's sine and cosine at one time.
+struct Point {
+  double t, x, v, s, c;
+  State state() const { return State{x, v}; }
+};
+
+// Damping regimes of the ground oscillator u'' + 2 sigma u' + w0^2 u = F sin(theta).
+enum class Regime { light, under, critical, over };
+
+// The ground closed form's constants for one case (x = x_eq + u; the forcing F sin(w t + phi)).
+struct GroundConstants {
+  double sigma, w0, w0sq, inv_w0, wd = 0.0, kappa = 0.0, F, w, phi, x_eq;
+  Regime regime;
+  // Light damping (zeta < 1/2): the forced response through the poles lambda, conj(lambda).
+  Cx lam{0, 0}, d1{0, 0}, inv_d1{0, 0}, inv_d2{0, 0}, inv_2iwd{0, 0};
+  // Heavier damping: the steady-state amplitude X = F / (w0^2 - w^2 + 2 i sigma w).
+  Cx X{0, 0};
+
+  /// Classifies the damping regime and precomputes the constants it needs.
+  explicit GroundConstants(const Model& M);
+
+  // e^{-sigma tau} cos(wd tau) and e^{-sigma tau} sin(wd tau) / wd, continued to zeta >= 1.
+  void homogeneous(double tau, Cx el, double& EC, double& ES) const {
+    switch (regime) {
+      case Regime::light:
+      case Regime::under:
+        EC = el.re;
+        ES = el.im / wd;  // sin is relatively accurate, so ES stays accurate as wd -> 0
+        return;
+      case Regime::critical: {
+        const double e = std::exp(-sigma * tau);
+        EC = e;
+        ES = tau * e;
+        return;
+      }
+      case Regime::over: {
+        const double kt = kappa * tau;
+        if (kt < 1.0) {
+          const double e = std::exp(-sigma * tau);
+          EC = e * std::cosh(kt);
+          ES = e * std::sinh(kt) / kappa;
+        } else {
+          // Split the growing and decaying modes so that cosh cannot overflow; sigma - kappa is
+          // formed as w0^2 / (sigma + kappa) to avoid cancellation.
+          const double p = std::exp(-w0sq / (sigma + kappa) * tau), q = std::exp(-(sigma + kappa) * tau);
+          EC = 0.5 * (p + q);
+          ES = 0.5 * (p - q) / kappa;
+        }
+        return;
+      }
+    }
+  }
+};
+
+// One ground segment from (t0, x0, v0), driven (running) or free: x(t) in closed form.
+class GroundSegment {
+ public:
+  GroundSegment(const GroundConstants& C, double t0, State s0, bool running)
+      : C_(C), t0_(t0), u0_(s0.x - C.x_eq), v0_(s0.v), running_(running && C.F != 0.0) {
+    if (running) eth0_ = expi(C.w * t0 + C.phi);
+    if (running_ && C.regime != Regime::light) {
+      const Cx Xe = C.X * eth0_;
+      us0_ = Xe.im;
+      vs0_ = C.w * Xe.re;
+    }
+  }
+
+  /// The state at t >= t0, with the forcing angle's sine and cosine.
+  Point at(double t) const {
+    LIFTOFF_COUNT_EVAL();
+    const GroundConstants& C = C_;
+    const double tau = t - t0_;
+    Cx el{0, 0};
+    if (C.regime == Regime::light || C.regime == Regime::under) el = std::exp(-C.sigma * tau) * expi(C.wd * tau);
+    double EC = 0.0, ES = 0.0;
+    C.homogeneous(tau, el, EC, ES);
+    Point p{t, 0, 0, eth0_.im, eth0_.re};
+    double u0 = u0_, v0 = v0_, uf = 0.0, vf = 0.0;
+    if (running_) {
+      const Cx ew = expi(C.w * tau);
+      const Cx eth = eth0_ * ew;
+      p.s = eth.im;
+      p.c = eth.re;
+      if (C.regime == Regime::light) {
+        forced_light(tau, el, ew, uf, vf);
+      } else {
+        // Steady state plus the transient that matches the initial state (no resonance here:
+        // with zeta >= 1/2 the steady amplitude is at most about F / w0^2).
+        const Cx Xe = C.X * eth;
+        uf = Xe.im;
+        vf = C.w * Xe.re;
+        u0 -= us0_;
+        v0 -= vs0_;
+      }
+    }
+    p.x = C.x_eq + EC * u0 + ES * (v0 + C.sigma * u0) + uf;
+    p.v = EC * v0 - ES * (C.sigma * v0 + C.w0sq * u0) + vf;
+    return p;
+  }
+
+  /// The initial state as a Point (exact, no evaluation).
+  Point start() const { return Point{t0_, u0_ + C_.x_eq, v0_, eth0_.im, eth0_.re}; }
+  /// Position relative to equilibrium and velocity at the start.
+  double u0() const { return u0_; }
+  double v0() const { return v0_; }
+
+ private:
+  // Response from rest to F sin(theta0 + w tau): F Im[e^{i theta0} G], G the second divided
+  // difference of e^{z tau} over {i w, lambda, conj(lambda)}. The part at (i w, lambda) is
+  // (e^{i w tau} - e^{lambda tau}) / (i w - lambda), evaluated as e^{lambda tau} tau phi1((i w -
+  // lambda) tau) when that difference is small, so resonance (zeta = 0, f = f0: tau e^{lambda tau},
+  // the t sin t solution) and its neighbourhood lose no digits.
+  void forced_light(double tau, Cx el, Cx ew, double& uf, double& vf) const {
+    const GroundConstants& C = C_;
+    const Cx z = tau * C.d1;
+    const Cx D1 = (z.re * z.re + z.im * z.im < 0.25) ? el * (tau * phi1(z)) : (ew - el) * C.inv_d1;
+    const Cx D2 = (ew - conj(el)) * C.inv_d2;
+    const Cx G = (D1 - D2) * C.inv_2iwd;
+    const Cx Gp = (C.lam * D1 - conj(C.lam) * D2) * C.inv_2iwd;
+    uf = C.F * im_mul(eth0_, G);
+    vf = C.F * im_mul(eth0_, Gp);
+  }
+
+  const GroundConstants& C_;
+  double t0_, u0_, v0_;
+  bool running_;
+  Cx eth0_{1.0, 0.0};
+  double us0_ = 0.0, vs0_ = 0.0;
+};
+
+// One airborne segment with the actuator running: ballistic plus the actuator's reaction.
+class AirSegment {
+ public:
+  AirSegment(const Model& M, double t0, State s0)
+      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v), s0_(expi(M.w * t0 + M.phi).im), c0_(expi(M.w * t0 + M.phi).re) {}
+
+  /// The state at t >= t0: x = x0 + v0 tau - g tau^2 / 2 - (m_a/m)(x_a(t) - x_a(t0) - x_a'(t0) tau).
+  Point at(double t) const {
+    LIFTOFF_COUNT_EVAL();
+    const Model& M = M_;
+    const double tau = t - t0_, wt = M.w * tau;
+    // The actuator term by angle addition around theta0, with 1 - cos and sin(wt) - wt formed
+    // without cancellation: it stays accurate relative to its own size as tau -> 0, so a contact
+    // restart at x = 0 does not see round-off of x_a as motion.
+    const Cx eh = expi(0.5 * wt);
+    const double sh = eh.im, ch = eh.re;
+    const double one_minus_cos = 2.0 * sh * sh, sin_wt = 2.0 * sh * ch;
+    double sin_minus = sin_wt - wt;  // sin(wt) - wt
+    if (std::fabs(wt) < 0.5) {
+      const double w2 = wt * wt;
+      sin_minus = -wt * w2 / 6.0 *
+                  (1.0 - w2 / 20.0 * (1.0 - w2 / 42.0 * (1.0 - w2 / 72.0 * (1.0 - w2 / 110.0 * (1.0 - w2 / 156.0)))));
+    }
+    const double dxa = M.A * (-s0_ * one_minus_cos + c0_ * sin_minus);     // x_a(t) - x_a(t0) - x_a'(t0) tau
+    const double dva = M.A * M.w * (-c0_ * one_minus_cos - s0_ * sin_wt);  // x_a'(t) - x_a'(t0)
+    const double x = x0_ + v0_ * tau - 0.5 * M.g * tau * tau - M.ma_m * dxa;
+    const double v = v0_ - M.g * tau - M.ma_m * dva;
+    const double s = s0_ * (1.0 - one_minus_cos) + c0_ * sin_wt, c = c0_ * (1.0 - one_minus_cos) - s0_ * sin_wt;
+    return Point{t, x, v, s, c};
+  }
+  /// The initial state as a Point.
+  Point start() const { return Point{t0_, x0_, v0_, s0_, c0_}; }
+
+ private:
+  const Model& M_;
+  double t0_, x0_, v0_, s0_, c0_;
+};
+
+// Derivatives d[k] = x^(k) (d[0] = x - x_eq on the ground) at a point, and bounds D[k] on them
+// over the coming step; the same for the actuator (xa, XA). P_def and its derivatives follow.
+struct Jet {
+  double d[6], D[6], xa[6], XA[6];
+
+  // P_def = m_p x'' x' + m_a x_A'' x_A' and its first two derivatives (Leibniz), exact at the point.
+  void power(const Model& M, double& P, double& P1, double& P2) const {
+    double e[5];
+    for (int k = 1; k < 5; ++k) e[k] = d[k] + xa[k];
+    P = M.m_p * d[2] * d[1] + M.m_a * e[2] * e[1];
+    P1 = M.m_p * (d[3] * d[1] + d[2] * d[2]) + M.m_a * (e[3] * e[1] + e[2] * e[2]);
+    P2 = M.m_p * (d[4] * d[1] + 3.0 * d[2] * d[3]) + M.m_a * (e[4] * e[1] + 3.0 * e[2] * e[3]);
+  }
+  // The third derivative of P_def at the point.
+  double power3(const Model& M) const {
+    double e[6];
+    for (int k = 1; k < 6; ++k) e[k] = d[k] + xa[k];
+    return M.m_p * (d[5] * d[1] + 4.0 * d[4] * d[2] + 3.0 * d[3] * d[3]) +
+           M.m_a * (e[5] * e[1] + 4.0 * e[4] * e[2] + 3.0 * e[3] * e[3]);
+  }
+  // Bounds on |P_def''| and |P_def'''| over the step, from the bounds on each factor.
+  void power_bounds(const Model& M, double& B2, double& B3) const {
+    double E[6];
+    for (int k = 1; k < 6; ++k) E[k] = D[k] + XA[k];
+    B2 = M.m_p * (D[4] * D[1] + 3.0 * D[2] * D[3]) + M.m_a * (E[4] * E[1] + 3.0 * E[2] * E[3]);
+    B3 = M.m_p * (D[5] * D[1] + 4.0 * D[4] * D[2] + 3.0 * D[3] * D[3]) +
+         M.m_a * (E[5] * E[1] + 4.0 * E[4] * E[2] + 3.0 * E[3] * E[3]);
+  }
+};
+
+// Actuator derivatives x_a^(k) = A w^k sin(theta + k pi/2) and their bounds A w^k.
+inline void actuator_jet(const Model& M, double s, double c, Jet& j) {
+  double awk = M.A;
+  const double sk[4] = {s, c, -s, -c};
+  for (int k = 0; k < 6; ++k) {
+    j.xa[k] = awk * sk[k % 4];
+    j.XA[k] = awk;
+    awk *= M.w;
+  }
+}
+
+// Ground derivatives while running: Eq. 1 differentiated, d[k+2] = F w^k sin(theta + k pi/2)
+// - 2 sigma d[k+1] - w0^2 d[k].
+inline void ground_derivatives(const Model& M, const GroundConstants& C, const Point& p, Jet& j) {
+  actuator_jet(M, p.s, p.c, j);
+  const double sk[4] = {p.s, p.c, -p.s, -p.c};
+  j.d[0] = p.x - C.x_eq;
+  j.d[1] = p.v;
+  double fwk = C.F;
+  for (int k = 0; k < 4; ++k) {
+    j.d[k + 2] = fwk * sk[k] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
+    fwk *= C.w;
+  }
+}
+
+// Bounds on |x^(k)| over [t, t + H] by Gronwall: the pair Y_k = (w0 d[k], d[k+1]) obeys
+// Y_k' = S Y_k + (0, forcing^(k)) with S dissipative (Y.S Y = -2 sigma d[k+1]^2 <= 0), so
+// |Y_k(s)| <= |Y_k(t)| + F w^k H for any damping, resonance included.
+// The norms |Y_k(t)| come first (ground_norms) so that the bounds for several horizons cost a
+// few products each.
+inline void ground_norms(const GroundConstants& C, const Jet& j, double Y[5]) {
+  for (int k = 0; k < 5; ++k) Y[k] = std::sqrt(C.w0sq * j.d[k] * j.d[k] + j.d[k + 1] * j.d[k + 1]);
+}
+inline void ground_bounds(const GroundConstants& C, const double Y[5], double H, Jet& j) {
+  double N[5], fwk = C.F;
+  for (int k = 0; k < 5; ++k) {
+    N[k] = Y[k] + fwk * H;
+    fwk *= C.w;
+  }
+  j.D[0] = N[0] * C.inv_w0;
+  for (int k = 1; k < 5; ++k) j.D[k] = fmin_(N[k - 1], N[k] * C.inv_w0);
+  j.D[5] = N[4];
+}
+inline void ground_bounds(const GroundConstants& C, double H, Jet& j) {
+  double Y[5];
+  ground_norms(C, j, Y);
+  ground_bounds(C, Y, H, j);
+}
+
+// The extrema of a free ground segment: v = 0 at tau = first + n * period (period infinite
+// when there is at most one, for zeta >= 1).
+struct VelocityZeros {
+  double first = kInf, period = kInf;
+};
+
+/// The velocity zeros of the free segment from u0 = x0 - x_eq, v0.
+VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0);
+
+}  // namespace liftoff::detail
