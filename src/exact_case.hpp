@@ -11,7 +11,7 @@
 #include "model.hpp"
 #include "recorder.hpp"
 
-namespace liftoff::detail {
+namespace liftoff::detail::exact {
 
 // How a segment ended.
 enum class End { liftoff, touchdown, stop, energy, time_limit, event_limit, step_limit };
@@ -89,4 +89,4 @@ class Case {
   }
 };
 
-}  // namespace liftoff::detail
+}  // namespace liftoff::detail::exact

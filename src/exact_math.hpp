@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-namespace liftoff::detail {
+namespace liftoff::detail::exact {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTwoPi = 2.0 * M_PI;
@@ -66,4 +66,4 @@ inline Cx phi1(Cx z) {
   return r;
 }
 
-}  // namespace liftoff::detail
+}  // namespace liftoff::detail::exact

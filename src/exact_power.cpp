@@ -7,7 +7,7 @@
 
 #include "exact_case.hpp"
 
-namespace liftoff::detail {
+namespace liftoff::detail::exact {
 
 namespace {
 
@@ -175,4 +175,4 @@ void Case::air_power_maxima(const AirSegment& seg, double ta, double tb) {
   if (P > out_.peak_power) out_.peak_power = P;
 }
 
-}  // namespace liftoff::detail
+}  // namespace liftoff::detail::exact

@@ -4,7 +4,7 @@
 
 // The once-per-case setup of the closed forms; the per-evaluation code is inline in the header.
 
-namespace liftoff::detail {
+namespace liftoff::detail::exact {
 
 GroundConstants::GroundConstants(const Model& M)
     : sigma(0.5 * M.c_m), w0(std::sqrt(M.k_m)), w0sq(M.k_m), inv_w0(1.0 / std::sqrt(M.k_m)), F(M.ma_m * M.A * M.w * M.w), w(M.w),
@@ -58,4 +58,4 @@ VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0) {
   return z;
 }
 
-}  // namespace liftoff::detail
+}  // namespace liftoff::detail::exact

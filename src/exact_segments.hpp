@@ -16,7 +16,9 @@ extern long g_exact_evals;  // closed-form evaluations, for profiling builds onl
 #define LIFTOFF_COUNT_EVAL() ((void)0)
 #endif
 
-namespace liftoff::detail {
+// The exact solver's internals live in their own namespace: the names are short and shared
+// by several files.
+namespace liftoff::detail::exact {
 
 // Position, velocity and the forcing angle's sine and cosine at one time.
 struct Point {
@@ -274,4 +276,4 @@ struct VelocityZeros {
 /// The velocity zeros of the free segment from u0 = x0 - x_eq, v0.
 VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0);
 
-}  // namespace liftoff::detail
+}  // namespace liftoff::detail::exact

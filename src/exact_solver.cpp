@@ -17,7 +17,7 @@ long g_exact_evals = 0;  // closed-form evaluations, for profiling builds only
 // The event loop itself: the running ground and air segments step by the safe steps of
 // exact_steps.hpp; after the stop, the free ground segment resolves through its velocity zeros.
 
-namespace liftoff::detail {
+namespace liftoff::detail::exact {
 
 namespace {
 
@@ -317,8 +317,12 @@ void Case::run() {
   }
 }
 
+}  // namespace liftoff::detail::exact
+
+namespace liftoff::detail {
+
 void ExactSolver::run(const Model& model, JumpResult& out) const {
-  Case c(model, options_, out);
+  exact::Case c(model, options_, out);
   c.run();
   c.power_search();
 }

@@ -19,7 +19,7 @@
 // an excursion across 0 that lasts less than that (at most b kStepFloor^2 / 8 ~ 1e-26 m deep) may
 // be missed; a tangency that reaches exactly 0.0 counts as a crossing. Everything else is resolved.
 
-namespace liftoff::detail {
+namespace liftoff::detail::exact {
 
 constexpr double kStepFloor = 1e-14;  // [s] smallest step, so that a tangency cannot stall the stepping
 constexpr double kNewtonTol = 1e-17;  // [s] Newton's predicted error below which its step is taken
@@ -90,4 +90,4 @@ inline Step contact_step(double t, double F, double dF, double b, double d2F, do
   return root_step(t, F, dF, b);
 }
 
-}  // namespace liftoff::detail
+}  // namespace liftoff::detail::exact
