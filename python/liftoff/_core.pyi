@@ -7,6 +7,9 @@ import numpy.typing as npt
 import pandas as pd
 
 __version__: str
+MODES: tuple[str, ...]
+STATUSES: tuple[str, ...]
+RESULT_BYTES_PER_CASE: int
 
 class InvalidArgument(ValueError): ...
 class SolverError(RuntimeError): ...

@@ -150,8 +150,12 @@ py::array_t<double> min_amplitude_py(const py::array_t<double, py::array::c_styl
 }  // namespace
 
 void bind_sweep(py::module_& m) {
-  m.attr("MODES") = py::make_tuple("none", "single", "stutter", "multi");
-  m.attr("STATUSES") = py::make_tuple("ok", "time_limit", "step_limit", "event_limit", "solver_failure");
+  // The names come from the core's to_string, so the Python categories cannot drift from it.
+  m.attr("MODES") = py::make_tuple(to_string(Mode::none), to_string(Mode::single), to_string(Mode::stutter),
+                                   to_string(Mode::multi));
+  m.attr("STATUSES") = py::make_tuple(to_string(Status::ok), to_string(Status::time_limit),
+                                      to_string(Status::step_limit), to_string(Status::event_limit),
+                                      to_string(Status::solver_failure));
   m.attr("RESULT_BYTES_PER_CASE") = SweepResult::bytes_per_case;
   m.def("hardware_threads", [] { return std::max(1u, std::thread::hardware_concurrency()); },
         "Number of hardware threads (what threads=None uses).");
