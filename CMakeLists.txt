@@ -52,8 +52,10 @@ target_include_directories(liftoff_core
 target_link_libraries(liftoff_core
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial Eigen3::Eigen
   PUBLIC Threads::Threads)
+# -fno-math-errno: nothing here reads errno, and without it sqrt is a library call and sin, cos
+# and exp cannot be shared between expressions (results are unchanged: it only drops errno).
 target_compile_options(liftoff_core PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -fno-math-errno>)
 
 if(LIFTOFF_BUILD_TESTS)
   enable_testing()

@@ -57,10 +57,15 @@ struct Model {
   }
   /// Deformation power P_def = m_p x'' x' + m_a x_A'' x_A' [W], impulses left out.
   double p_def(double t, double x, double v, Phase p) const {
-    const double a = accel(t, x, v, p);
-    const double vA = v + xa_dot(t, p.running);
-    const double aA = a + xa_ddot(t, p.running);
-    return m_p * a * v + m_a * aA * vA;
+    // One sine and cosine of the forcing angle for x_a' and x_a'' (as in accel, xa_dot, xa_ddot).
+    double xa1 = 0.0, xa2 = 0.0;
+    if (p.running) {
+      const double th = w * t + phi;
+      xa1 = A * w * std::cos(th);
+      xa2 = -A * w * w * std::sin(th);
+    }
+    const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
+    return m_p * a * v + m_a * (a + xa2) * (v + xa1);
   }
   /// d P_def / dt [W/s], from x''' = d/dt of Eq. 1; its downward zeros are the maxima of P_def.
   double p_def_rate(double t, double x, double v, Phase p) const {
