@@ -23,16 +23,16 @@ struct Outcome {
   State s;
 };
 
-// P_def and its first two derivatives at one time of a running ground segment.
+// P_def and its derivatives P[n] = P_def^(n), n < kPower, at one time of a running ground segment.
 struct PowerEnd {
-  double t, P, P1, P2;
+  double t, P[kPower];
 };
 
-// A node of the power search: P_def's jet at t, and bounds B2 >= |P_def''|, B3 >= |P_def'''| up
-// to the next node of the same segment (seg indexes Case::segs_).
+// A node of the power search: P_def's jet at t, and a bound B >= |P_def^(kPower)| up to the next
+// node of the same segment (seg indexes Case::segs_).
 struct PowerNode {
   PowerEnd e;
-  double B2, B3;
+  double B;
   int seg;
 };
 
@@ -54,8 +54,8 @@ class Case {
   Outcome air_running(double t0, State s0);
   Outcome ground_stopped(double t0, State s0);
   void air_power_maxima(const AirSegment& seg, double ta, double tb);
-  PowerEnd power_at(const GroundSegment& seg, double t, double H, double& B2, double& B3);
-  void refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth);
+  PowerEnd power_at(const GroundSegment& seg, double t, double H, double& B);
+  void refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B, int depth);
   void polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b);
   bool lift_off(double t, State s, Phase& phase);
   template <class F>

@@ -11,13 +11,12 @@ namespace liftoff::detail::exact {
 
 namespace {
 
-// max over 0 <= s <= S of P + P1 s + P2 s^2 / 2 + B3 s^3 / 6 (B3 >= 0): the ends and the
-// critical points of the cubic.
-inline double cubic_max(double P, double P1, double P2, double B3, double S) {
-  const auto val = [&](double s) { return P + s * (P1 + s * (0.5 * P2 + s * (B3 / 6.0))); };
-  double m = fmax_(P, val(S));
-  const double a = 0.5 * B3, b = P2, c = P1;  // derivative a s^2 + b s + c
-  if (a > 0.0) {
+// max over 0 <= s <= S of c0 + c1 s + c2 s^2 + c3 s^3: the ends and the critical points.
+inline double cubic_max(double c0, double c1, double c2, double c3, double S) {
+  const auto val = [&](double s) { return c0 + s * (c1 + s * (c2 + s * c3)); };
+  double m = fmax_(c0, val(S));
+  const double a = 3.0 * c3, b = 2.0 * c2, c = c1;  // derivative a s^2 + b s + c
+  if (a != 0.0) {
     const double disc = b * b - 4.0 * a * c;
     if (disc >= 0.0) {
       const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
@@ -32,28 +31,55 @@ inline double cubic_max(double P, double P1, double P2, double B3, double S) {
   return m;
 }
 
-// An upper bound of P_def on [a, b] from the Taylor expansions at both ends with the bounds on
-// P_def'' and P_def''' there: the left half from a, the right half from b.
-inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B2, double B3, double best) {
+// An upper bound of P_def over [0, S] from one end, given its derivatives there in the direction
+// of travel (P[1] and P[3] with the sign of that direction) and B >= |P_def^(5)|: the Taylor
+// polynomial plus B s^5 / 5!, its terms above the cubic (quadratic) folded down with s <= S.
+inline double side_upper(const double P[kPower], double B, double S, double best) {
+  const double c4 = fmax_(P[4] / 24.0, 0.0) * S + B / 120.0 * S * S;  // what s^4, s^5 add to c3
+  const double c3 = P[3] / 6.0 + c4;
+  // The quadratic fold alone first: cheap, and often enough.
+  const double c2 = 0.5 * P[2] + fmax_(c3, 0.0) * S;
+  double q = fmax_(P[0], P[0] + S * (P[1] + S * c2));
+  if (c2 < 0.0) {
+    const double r = -P[1] / (2.0 * c2);
+    if (r > 0.0 && r < S) q = P[0] - 0.25 * P[1] * P[1] / c2;
+  }
+  if (q <= best) return q;
+  return fmin_(q, cubic_max(P[0], P[1], 0.5 * P[2], c3, S));
+}
+
+// The same expansion seen from the right end of an interval, looking left.
+inline void reversed(const double P[kPower], double R[kPower]) {
+  for (int n = 0; n < kPower; ++n) R[n] = n % 2 ? -P[n] : P[n];
+}
+
+// An upper bound of P_def on [a, b]: the left half from a, the right half from b.
+inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B, double best) {
   const double S = 0.5 * (b.t - a.t);
-  // The quadratic bounds alone first: they are cheap and often enough.
-  const double qa = fmax_(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S), qb = fmax_(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S);
-  if (qa <= best && qb <= best) return fmax_(qa, qb);
-  const double la = fmin_(cubic_max(a.P, a.P1, a.P2, B3, S), fmax_(a.P, a.P + a.P1 * S + 0.5 * B2 * S * S));
-  const double lb = fmin_(cubic_max(b.P, -b.P1, b.P2, B3, S), fmax_(b.P, b.P - b.P1 * S + 0.5 * B2 * S * S));
-  return fmax_(la, lb);
+  double Rb[kPower];
+  reversed(b.P, Rb);
+  return fmax_(side_upper(a.P, B, S, best), side_upper(Rb, B, S, best));
+}
+
+// Whether P_def'' < 0 on [a, b], from the expansions of P_def'' at both ends over each half.
+inline bool concave(const PowerEnd& a, const PowerEnd& b, double B) {
+  const double S = 0.5 * (b.t - a.t);
+  const auto side = [&](double P2, double P3, double P4) {
+    return P2 + S * (fmax_(P3, 0.0) + S * (0.5 * fmax_(P4, 0.0) + S * B / 6.0));
+  };
+  return side(a.P[2], a.P[3], a.P[4]) < 0.0 && side(b.P[2], -b.P[3], b.P[4]) < 0.0;
 }
 
 }  // namespace
 
-PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B2, double& B3) {
+PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B) {
   const Point q = seg.at(t);
   Jet j;
   ground_derivatives(M_, C_, q, j);
-  PowerEnd e{t, 0, 0, 0};
-  j.power(M_, e.P, e.P1, e.P2);
+  PowerEnd e{t, {}};
+  j.power(M_, e.P);
   ground_bounds(C_, H, j);
-  j.power_bounds(M_, B2, B3);
+  B = j.power_bound(M_);
   return e;
 }
 
@@ -62,7 +88,7 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
   // P_def' there. Safeguarded Halley from the secant point; the value is converged once the
   // quadratic deficit P'^2 / (2 |P''|) is below round-off.
   double lo = a.t, hi = b.t;
-  double t = a.t + (b.t - a.t) * (a.P1 / (a.P1 - b.P1));
+  double t = a.t + (b.t - a.t) * (a.P[1] / (a.P[1] - b.P[1]));
   if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
   double& best = out_.peak_power;
   for (int i = 0; i < 60; ++i) {
@@ -73,29 +99,28 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
     const Point q = seg.at(t);
     Jet j;
     ground_derivatives(M_, C_, q, j);
-    double P, P1, P2;
-    j.power(M_, P, P1, P2);
-    if (P > best) best = P;
-    if (P1 > 0.0) lo = t;
+    double P[kPower];
+    j.power(M_, P);
+    if (P[0] > best) best = P[0];
+    if (P[1] > 0.0) lo = t;
     else hi = t;
-    if (P2 < 0.0 && P1 * P1 <= 2e-16 * -P2 * std::fabs(P)) return;  // converged
+    if (P[2] < 0.0 && P[1] * P[1] <= 2e-16 * -P[2] * std::fabs(P[0])) return;  // converged
     if (hi - lo <= 4e-16 * fmax_(1.0, hi)) return;
-    const double P3 = j.power3(M_);
-    const double newton = -P1 / P2;
-    const double den = 1.0 - 0.5 * newton * P3 / P2;
+    const double newton = -P[1] / P[2];
+    const double den = 1.0 - 0.5 * newton * P[3] / P[2];
     double tn = t + (den > 0.5 && den < 2.0 ? newton / den : newton);
     if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
     t = tn;
   }
 }
 
-void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B2, double B3, int depth) {
+void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B, int depth) {
   double& best = out_.peak_power;
   // A NaN bound (non-finite input) is dropped too; the evaluations count against max_steps.
-  if (!(power_upper(a, b, B2, B3, best) > best) || search_stopped_) return;
+  if (!(power_upper(a, b, B, best) > best) || search_stopped_) return;
   const double h = b.t - a.t;
-  if (0.5 * (a.P2 + b.P2 + B3 * h) < 0.0) {  // P_def'' < 0 on [a, b]: one maximum at most
-    if (a.P1 > 0.0 && b.P1 < 0.0) polish_power_max(seg, a, b);
+  if (concave(a, b, B)) {  // one maximum at most
+    if (a.P[1] > 0.0 && b.P[1] < 0.0) polish_power_max(seg, a, b);
     return;  // otherwise it is at an end, a node already counted
   }
   if (depth >= 64 || h <= 1e-15 * fmax_(1.0, b.t)) return;  // the bound is then round-off above the ends
@@ -106,19 +131,18 @@ void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b
   // Split at the secant root of P_def' when [a, b] brackets a maximum (it lands near the
   // maximum, which raises best and leaves a short interval around it), else halve.
   double frac = 0.5;
-  if (a.P1 > 0.0 && b.P1 < 0.0) frac = fmin_(0.75, fmax_(0.25, a.P1 / (a.P1 - b.P1)));
+  if (a.P[1] > 0.0 && b.P[1] < 0.0) frac = fmin_(0.75, fmax_(0.25, a.P[1] / (a.P[1] - b.P[1])));
   const double tm = a.t + frac * h;
-  double B2m, B3m;
-  const PowerEnd m = power_at(seg, tm, b.t - tm, B2m, B3m);
-  if (m.P > best) best = m.P;
-  B2m = fmin_(B2m, B2);
-  B3m = fmin_(B3m, B3);
-  if (a.P >= b.P) {
-    refine(seg, a, m, B2, B3, depth + 1);
-    refine(seg, m, b, B2m, B3m, depth + 1);
+  double Bm;
+  const PowerEnd m = power_at(seg, tm, b.t - tm, Bm);
+  if (m.P[0] > best) best = m.P[0];
+  Bm = fmin_(Bm, B);
+  if (a.P[0] >= b.P[0]) {
+    refine(seg, a, m, B, depth + 1);
+    refine(seg, m, b, Bm, depth + 1);
   } else {
-    refine(seg, m, b, B2m, B3m, depth + 1);
-    refine(seg, a, m, B2, B3, depth + 1);
+    refine(seg, m, b, Bm, depth + 1);
+    refine(seg, a, m, B, depth + 1);
   }
 }
 
@@ -132,14 +156,14 @@ void Case::power_search() {
   double& best = out_.peak_power;
   std::size_t k = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (nodes_[i].e.P > best) best = nodes_[i].e.P;
-    if (nodes_[i].e.P > nodes_[k].e.P) k = i;
+    if (nodes_[i].e.P[0] > best) best = nodes_[i].e.P[0];
+    if (nodes_[i].e.P[0] > nodes_[k].e.P[0]) k = i;
   }
   const auto interval = [&](std::size_t i) {
     if (i + 1 >= n || nodes_[i].seg != nodes_[i + 1].seg) return;
-    refine(segs_[nodes_[i].seg], nodes_[i].e, nodes_[i + 1].e, nodes_[i].B2, nodes_[i].B3, 0);
+    refine(segs_[nodes_[i].seg], nodes_[i].e, nodes_[i + 1].e, nodes_[i].B, 0);
   };
-  const std::size_t first = nodes_[k].e.P1 >= 0.0 || k == 0 ? k : k - 1;
+  const std::size_t first = nodes_[k].e.P[1] >= 0.0 || k == 0 ? k : k - 1;
   interval(first);
   for (std::size_t i = 0; i + 1 < n; ++i)
     if (i != first) interval(i);

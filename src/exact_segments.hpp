@@ -188,33 +188,34 @@ class AirSegment {
   double t0_, x0_, v0_, s0_, c0_;
 };
 
-// Derivatives d[k] = x^(k) (d[0] = x - x_eq on the ground) at a point, and bounds D[k] on them
-// over the coming step; the same for the actuator (xa, XA). P_def and its derivatives follow.
-struct Jet {
-  double d[6], D[6], xa[6], XA[6];
+// Derivatives d[k] = x^(k) (d[0] = x - x_eq on the ground) at a point, for k < kJet, and bounds
+// D[k] on them over the coming step; the same for the actuator (xa, XA). Order 7 gives x a Taylor
+// model of degree 5 with a bound on x^(6), and P_def one of degree 4 with a bound on P_def^(5).
+constexpr int kJet = 8;
+constexpr int kPower = 5;  // P_def^(n) exact for n < kPower
 
-  // P_def = m_p x'' x' + m_a x_A'' x_A' and its first two derivatives (Leibniz), exact at the point.
-  void power(const Model& M, double& P, double& P1, double& P2) const {
-    double e[5];
-    for (int k = 1; k < 5; ++k) e[k] = d[k] + xa[k];
-    P = M.m_p * d[2] * d[1] + M.m_a * e[2] * e[1];
-    P1 = M.m_p * (d[3] * d[1] + d[2] * d[2]) + M.m_a * (e[3] * e[1] + e[2] * e[2]);
-    P2 = M.m_p * (d[4] * d[1] + 3.0 * d[2] * d[3]) + M.m_a * (e[4] * e[1] + 3.0 * e[2] * e[3]);
+struct Jet {
+  double d[kJet], D[kJet], xa[kJet], XA[kJet];
+
+  // P_def = m_p x'' x' + m_a x_A'' x_A' (x_A = x + x_a) and its derivatives P[n] = P_def^(n),
+  // n < kPower, exact at the point (Leibniz, written out).
+  void power(const Model& M, double P[kPower]) const {
+    double e[kJet];
+    for (int k = 1; k < kJet; ++k) e[k] = d[k] + xa[k];
+    const double mp = M.m_p, ma = M.m_a;
+    P[0] = mp * (d[2] * d[1]) + ma * (e[2] * e[1]);
+    P[1] = mp * (d[3] * d[1] + d[2] * d[2]) + ma * (e[3] * e[1] + e[2] * e[2]);
+    P[2] = mp * (d[4] * d[1] + 3.0 * d[3] * d[2]) + ma * (e[4] * e[1] + 3.0 * e[3] * e[2]);
+    P[3] = mp * (d[5] * d[1] + 4.0 * d[4] * d[2] + 3.0 * d[3] * d[3]) + ma * (e[5] * e[1] + 4.0 * e[4] * e[2] + 3.0 * e[3] * e[3]);
+    P[4] = mp * (d[6] * d[1] + 5.0 * d[5] * d[2] + 10.0 * d[4] * d[3]) +
+           ma * (e[6] * e[1] + 5.0 * e[5] * e[2] + 10.0 * e[4] * e[3]);
   }
-  // The third derivative of P_def at the point.
-  double power3(const Model& M) const {
-    double e[6];
-    for (int k = 1; k < 6; ++k) e[k] = d[k] + xa[k];
-    return M.m_p * (d[5] * d[1] + 4.0 * d[4] * d[2] + 3.0 * d[3] * d[3]) +
-           M.m_a * (e[5] * e[1] + 4.0 * e[4] * e[2] + 3.0 * e[3] * e[3]);
-  }
-  // Bounds on |P_def''| and |P_def'''| over the step, from the bounds on each factor.
-  void power_bounds(const Model& M, double& B2, double& B3) const {
-    double E[6];
-    for (int k = 1; k < 6; ++k) E[k] = D[k] + XA[k];
-    B2 = M.m_p * (D[4] * D[1] + 3.0 * D[2] * D[3]) + M.m_a * (E[4] * E[1] + 3.0 * E[2] * E[3]);
-    B3 = M.m_p * (D[5] * D[1] + 4.0 * D[4] * D[2] + 3.0 * D[3] * D[3]) +
-         M.m_a * (E[5] * E[1] + 4.0 * E[4] * E[2] + 3.0 * E[3] * E[3]);
+  // A bound on |P_def^(kPower)| over the step: Leibniz on the bounds of the factors.
+  double power_bound(const Model& M) const {
+    double E[kJet];
+    for (int k = 1; k < kJet; ++k) E[k] = D[k] + XA[k];
+    return M.m_p * (D[7] * D[1] + 6.0 * D[6] * D[2] + 15.0 * D[5] * D[3] + 10.0 * D[4] * D[4]) +
+           M.m_a * (E[7] * E[1] + 6.0 * E[6] * E[2] + 15.0 * E[5] * E[3] + 10.0 * E[4] * E[4]);
   }
 };
 
@@ -222,7 +223,7 @@ struct Jet {
 inline void actuator_jet(const Model& M, double s, double c, Jet& j) {
   double awk = M.A;
   const double sk[4] = {s, c, -s, -c};
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < kJet; ++k) {
     j.xa[k] = awk * sk[k % 4];
     j.XA[k] = awk;
     awk *= M.w;
@@ -237,8 +238,8 @@ inline void ground_derivatives(const Model& M, const GroundConstants& C, const P
   j.d[0] = p.x - C.x_eq;
   j.d[1] = p.v;
   double fwk = C.F;
-  for (int k = 0; k < 4; ++k) {
-    j.d[k + 2] = fwk * sk[k] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
+  for (int k = 0; k + 2 < kJet; ++k) {
+    j.d[k + 2] = fwk * sk[k % 4] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
     fwk *= C.w;
   }
 }
@@ -248,21 +249,22 @@ inline void ground_derivatives(const Model& M, const GroundConstants& C, const P
 // |Y_k(s)| <= |Y_k(t)| + F w^k H for any damping, resonance included.
 // The norms |Y_k(t)| come first (ground_norms) so that the bounds for several horizons cost a
 // few products each.
-inline void ground_norms(const GroundConstants& C, const Jet& j, double Y[5]) {
-  for (int k = 0; k < 5; ++k) Y[k] = std::sqrt(C.w0sq * j.d[k] * j.d[k] + j.d[k + 1] * j.d[k + 1]);
+constexpr int kNorms = kJet - 1;
+inline void ground_norms(const GroundConstants& C, const Jet& j, double Y[kNorms]) {
+  for (int k = 0; k < kNorms; ++k) Y[k] = std::sqrt(C.w0sq * j.d[k] * j.d[k] + j.d[k + 1] * j.d[k + 1]);
 }
-inline void ground_bounds(const GroundConstants& C, const double Y[5], double H, Jet& j) {
-  double N[5], fwk = C.F;
-  for (int k = 0; k < 5; ++k) {
+inline void ground_bounds(const GroundConstants& C, const double Y[kNorms], double H, Jet& j) {
+  double N[kNorms], fwk = C.F;
+  for (int k = 0; k < kNorms; ++k) {
     N[k] = Y[k] + fwk * H;
     fwk *= C.w;
   }
   j.D[0] = N[0] * C.inv_w0;
-  for (int k = 1; k < 5; ++k) j.D[k] = fmin_(N[k - 1], N[k] * C.inv_w0);
-  j.D[5] = N[4];
+  for (int k = 1; k < kNorms; ++k) j.D[k] = fmin_(N[k - 1], N[k] * C.inv_w0);
+  j.D[kNorms] = N[kNorms - 1];
 }
 inline void ground_bounds(const GroundConstants& C, double H, Jet& j) {
-  double Y[5];
+  double Y[kNorms];
   ground_norms(C, j, Y);
   ground_bounds(C, Y, H, j);
 }

@@ -32,8 +32,8 @@ void sample_before(Recorder& rec, double t_end, Phase p, const Seg& seg) {
 }  // namespace
 
 Outcome Case::ground_running(double t0, State s0) {
-  // Only the lift-off is tracked here; the node of every step is kept, with bounds on P_def''
-  // and P_def''' over the step, for the power search after the case.
+  // Only the lift-off is tracked here; the node of every step is kept, with a bound on
+  // P_def^(kPower) over the step, for the power search after the case.
   const Model& M = M_;
   segs_.emplace_back(C_, t0, s0, true);
   const int si = int(segs_.size()) - 1;
@@ -42,41 +42,34 @@ Outcome Case::ground_running(double t0, State s0) {
   Point p = seg.start();
   Jet j;
   ground_derivatives(M, C_, p, j);
-  PowerEnd e{p.t, 0, 0, 0};
-  j.power(M, e.P, e.P1, e.P2);
+  PowerEnd e{p.t, {}};
+  j.power(M, e.P);
   while (true) {
     const double rest = M.T - p.t;
     const double H = fmin_(h_cap_, rest);
-    double Y[5];
+    double Y[kNorms];
     ground_norms(C_, j, Y);
     ground_bounds(C_, Y, H, j);
-    // Lift-off: the safe side is x < 0.
-    Step sx = contact_step(p.t, -p.x, -p.v, j.D[2], -j.d[2], j.D[3]);
-    if (!sx.newton && sx.h < H) {
-      // The cubic bound with x'' exact, |x'''| <= D[3] over the horizon H.
-      const double h3 = safe_step3(-p.x, -p.v, -j.d[2], j.D[3], fmin_(H, fmax_(sx.h, kStepFloor)));
-      if (h3 > sx.h) sx.h = h3;
-    }
-    double h = fmin_(sx.h, H);
-    // The floor keeps a tangency from stalling the stepping; a final Newton step needs none.
-    const bool newton = h == sx.h && sx.newton;
-    if (h < kStepFloor && !newton) h = kStepFloor;
+    // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(6)| <= D[6].
+    const double c[kTaylor] = {-p.x, -p.v, -j.d[2] / 2.0, -j.d[3] / 6.0, -j.d[4] / 24.0, -j.d[5] / 120.0};
+    const Step sx = taylor_step(p.t, c, j.D[6] / 720.0, H);
+    double h = sx.h;
+    // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
+    if (h < kStepFloor && !sx.newton) h = kStepFloor;
     h = fmin_(h, rest);
     const double t_new = h >= rest ? M.T : p.t + h;
-    // The node's bounds on P_def'' and P_def''' hold up to the next node (with a margin for the
+    // The node's bound on P_def^(kPower) holds up to the next node (with a margin for the
     // rounding of t_new - p.t).
-    ground_bounds(C_, Y, fmin_(H, (t_new - p.t) * (1.0 + 1e-9)), j);
-    double B2, B3;
-    j.power_bounds(M, B2, B3);
-    nodes_.push_back(PowerNode{e, B2, B3, si});
+    ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
+    nodes_.push_back(PowerNode{e, j.power_bound(M), si});
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
     ground_derivatives(M, C_, q, j);
     e.t = q.t;
-    j.power(M, e.P, e.P1, e.P2);
+    j.power(M, e.P);
     if (q.x > 0.0 || t_new == M.T) {
-      nodes_.push_back(PowerNode{e, 0.0, 0.0, si});
+      nodes_.push_back(PowerNode{e, 0.0, si});
       if (q.x > 0.0) return Outcome{End::liftoff, q.t, State{0.0, q.v}};
       return Outcome{End::stop, M.T, q.state()};
     }
@@ -88,19 +81,26 @@ Outcome Case::air_running(double t0, State s0) {
   const Model& M = M_;
   const AirSegment seg(M, t0, s0);
   const Phase phase{false, true};
-  const double F = M.ma_m * M.A * M.w * M.w;
-  const double bx = M.g + F, bv = F * M.w;  // |x''| and |x'''| in the air
+  // In the air x^(k) = -(m_a/m) x_a^(k) for k >= 3: |x^(6)| <= (m_a/m) A w^6, |x^(7)| <= that times w.
+  const double w2 = M.w * M.w, b6 = M.ma_m * M.A * w2 * w2 * w2;
+  const double R_x = b6 / 720.0, R_v = b6 * M.w / 720.0;
   Point p = seg.start();
   Outcome o{End::stop, M.T, p.state()};
   while (true) {
     const double rest = M.T - p.t;
-    const double a = -M.g + F * p.s;
+    double x[kTaylor + 1] = {p.x, p.v};
+    const double sk[4] = {p.s, p.c, -p.s, -p.c};
+    double awk = M.ma_m * M.A * w2;
+    for (int k = 2; k <= kTaylor; ++k) {
+      x[k] = -awk * sk[k % 4];
+      awk *= M.w;
+    }
+    x[2] -= M.g;
     // Touchdown: the safe side is x > 0. Apexes: zeros of v (both ways, only downward ones count).
-    Step sx = contact_step(p.t, p.x, p.v, bx, a, bv);
-    const double sv = (p.v > 0.0 || (p.v == 0.0 && a > 0.0)) ? 1.0 : -1.0;
-    Step svs = root_step(p.t, sv * p.v, sv * a, bv);
-    // The cubic bounds with x'' and x''' exact at the point: |x'''| <= F w, |x''''| <= F w^2.
-    if (!svs.newton) svs.h = fmax_(svs.h, safe_step3(sv * p.v, sv * a, sv * F * M.w * p.c, bv * M.w, fmax_(svs.h, kStepFloor)));
+    const double cx[kTaylor] = {x[0], x[1], x[2] / 2.0, x[3] / 6.0, x[4] / 24.0, x[5] / 120.0};
+    const double sv = (p.v > 0.0 || (p.v == 0.0 && x[2] > 0.0)) ? 1.0 : -1.0;
+    const double cv[kTaylor] = {sv * x[1], sv * x[2], sv * x[3] / 2.0, sv * x[4] / 6.0, sv * x[5] / 24.0, sv * x[6] / 120.0};
+    const Step sx = taylor_step(p.t, cx, R_x, rest), svs = taylor_step(p.t, cv, R_v, rest);
     double h = fmin_(sx.h, svs.h);
     const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
     if (h < kStepFloor && !newton) h = kStepFloor;

@@ -1,93 +1,201 @@
 #pragma once
 // Safe steps for the exact solver's root isolation: how far a tracked function provably keeps
-// its sign, and the final Newton step across a root.
+// its sign, and the final step across a root.
 
 #include <cmath>
 
 #include "exact_math.hpp"
 
-// Root isolation, in brief. Every tracked function f (x for contact, v for apexes, dP_def/dt for
-// power maxima) is advanced by steps h over which a bound b >= |f''| proves that f keeps its sign:
-// |f(t+s)| >= |f| - |f'| s - b s^2 / 2 > 0 for 0 < s < h. Such steps converge quadratically onto a
-// transversal root from its own side; once Newton's step from there is certain to within
-// kNewtonTol, one Newton step with a small overshoot lands just past the root, and the sign change
-// it produces is the event. The bounds come from the closed forms (derivatives from Eq. 1 itself
-// and a Gronwall bound over the step), so no crossing can hide inside a step.
+// Root isolation, in brief. Every tracked function f (-x on the ground, x and v in the air) is
+// known at a point to order 5 from the closed forms (Eq. 1 differentiated), with a bound on its
+// sixth derivative over the coming horizon (a Gronwall bound on the ground, the actuator's
+// amplitude in the air). So f lies between L = p - R s^6 and U = p + R s^6, p its Taylor
+// polynomial, and f keeps its sign wherever L does. How far L stays positive is decided on the
+// polynomial alone (Bernstein coefficients, Descartes' rule of signs), which costs no evaluation
+// of f: a step ends there. Such steps land within the width of [L, U] of a transversal root, and
+// the next one brackets it between the roots of L and U to round-off; once that bracket is
+// narrower than kNewtonTol, the step goes just past the root of U, where f has changed sign, and
+// that is the event. No crossing can hide inside a step.
 //
 // Grazing rule. A crossing is reported when f is found on the other side of 0 (x >= 0 on the
 // ground, x <= 0 in the air) at an evaluated point. Steps never go below kStepFloor = 1e-14 s, so
-// an excursion across 0 that lasts less than that (at most b kStepFloor^2 / 8 ~ 1e-26 m deep) may
-// be missed; a tangency that reaches exactly 0.0 counts as a crossing. Everything else is resolved.
+// an excursion across 0 that lasts less than that (at most |x''| kStepFloor^2 / 8 ~ 1e-26 m deep)
+// may be missed; a tangency that reaches exactly 0.0 counts as a crossing. Everything else is
+// resolved, to the round-off of the closed forms themselves (about 1e-19 m in x).
 
 namespace liftoff::detail::exact {
 
 constexpr double kStepFloor = 1e-14;  // [s] smallest step, so that a tangency cannot stall the stepping
-constexpr double kNewtonTol = 1e-17;  // [s] Newton's predicted error below which its step is taken
+constexpr double kNewtonTol = 1e-17;  // [s] width of the root's bracket below which the step crosses it
 
-// Largest h over which f keeps its sign when |f''| <= b on the step: the first root of the
-// worst-case parabola |f| + f' sign(f) h - b h^2 / 2, in the form without cancellation.
-inline double safe_step(double F, double dF, double b) {
-  // F >= 0 is the distance to the root, dF its rate of change (negative: approaching).
-  const double S = std::sqrt(dF * dF + 2.0 * b * F);
-  if (dF >= 0.0) return b > 0.0 ? (dF + S) / b : kInf;
-  return 2.0 * F / (S - dF);
-}
-
-// First positive root of F + dF s + c2 s^2 (F > 0), infinite when there is none; no cancellation.
-inline double quad_root(double F, double dF, double c2) {
-  const double disc = dF * dF - 4.0 * c2 * F;
-  if (c2 < 0.0) {
-    const double S = std::sqrt(disc);
-    return dF > 0.0 ? (dF + S) / (-2.0 * c2) : 2.0 * F / (S - dF);
-  }
-  if (dF < 0.0 && disc >= 0.0) return 2.0 * F / (std::sqrt(disc) - dF);
-  return kInf;
-}
-
-// Largest h over which f keeps its sign when f'' at the start is known exactly (d2F) and
-// |f'''| <= b3 on the step: f(s) >= g(s) = F + dF s + d2F s^2 / 2 - b3 s^3 / 6. One Newton step
-// on g from s0 estimates its first root S, which need not be accurate: on [0, S],
-// g(s) >= F + dF s + (d2F / 2 - b3 S / 6) s^2, and the first root of that quadratic, capped at
-// S, is a proven safe step. 0 when nothing is proven (or for non-finite input).
-inline double safe_step3(double F, double dF, double d2F, double b3, double s0) {
-  if (!(F > 0.0) || !(b3 > 0.0)) return 0.0;
-  double S = s0;
-  const double g = F + S * (dF + S * (0.5 * d2F - S * (b3 / 6.0)));
-  const double dg = dF + S * (d2F - 0.5 * b3 * S);
-  if (dg < 0.0) {
-    const double Sn = S - g / dg;
-    if (Sn > 0.0) S = Sn;
-  }
-  if (!(S > 0.0 && S < kInf)) return 0.0;
-  const double r = quad_root(F, dF, 0.5 * d2F - S * (b3 / 6.0));
-  if (!(r >= 0.0)) return 0.0;
-  return r < S ? r : S;
-}
-
-// A proposed step for one tracked function: how far, and whether it is the final Newton step.
+// A proposed step for one tracked function: how far, and whether it is the final step across
+// the root.
 struct Step {
   double h = kInf;
   bool newton = false;
 };
 
-// Step for a function whose "no event" side is F > 0 (F = sign * f): the safe step, or, once
-// Newton's prediction is certain to kNewtonTol, Newton's step plus twice its error bound and an
-// ulp, which lands on the far side of the root.
-inline Step root_step(double t, double F, double dF, double b) {
-  const double h = safe_step(fmax_(F, 0.0), dF, b);
-  if (!(F > 0.0) || !(dF < 0.0)) return {h, false};
-  const double n = F / -dF;  // >= h: the worst-case parabola lies below the tangent
-  const double err = 0.5 * b * n * n / -dF;
-  if (!(err <= kNewtonTol)) return {h, false};
-  return {n + 2.0 * err + 4.5e-16 * fmax_(1.0, t + n), true};
+// Taylor models. A tracked function f is known at a point to order 5 (its Taylor coefficients
+// c[0..5], c[0] = f >= 0 on the safe side) with |f^(6)| <= 720 R over the coming horizon H, so
+// that L(s) = p(s) - R s^6 <= f(s) <= U(s) = p(s) + R s^6 there, p the Taylor polynomial.
+constexpr int kTaylor = 6;
+
+// How far the polynomial q = a[0] + ... + a[n] s^n (a[0] > 0) provably stays positive on
+// [0, H], found without evaluating f: q's Bernstein coefficients on an interval bound the
+// number of its roots there (Descartes' rule of signs in the Bernstein basis). None: q > 0 on
+// all of it. Exactly one sign change: exactly one root, polished by Newton's method kept inside
+// its bracket. More: halve the interval (de Casteljau) and look left first.
+template <int n>
+struct PositiveExtent {
+  const double* a;  // q in the power basis, for the polishing
+
+  // q and q' at s (Horner).
+  void eval(double s, double& q, double& dq) const {
+    q = a[n];
+    dq = 0.0;
+    for (int i = n - 1; i >= 0; --i) {
+      dq = dq * s + q;
+      q = q * s + a[i];
+    }
+  }
+
+  // The root in (lo, hi) of q, given q(lo) > 0 >= q(hi) and that it is the only one: a point
+  // below it where q > 0. It need not be closer than a tenth of the distance by which f's root
+  // may lie beyond it (2 R s^6 / |L'|, L = q s^j, the remainder's width), nor closer than a
+  // relative 1e-9: a step that ends there leaves a distance to the root so short that the next
+  // Taylor model brackets it to round-off. Newton's method, the bracket's secant point whenever
+  // Newton leaves the bracket.
+  double polish(double lo, double hi, double qlo, double qhi) const {
+    const double width = -2.0 * a[n];  // q's share of U - L is width s^n
+    const double lo0 = lo;
+    double t = lo + (hi - lo) * (qlo / (qlo - qhi));
+    for (int it = 0; it < 100; ++it) {
+      double q, dq;
+      eval(t, q, dq);
+      if (q > 0.0) {
+        lo = t;
+        qlo = q;
+      } else {
+        hi = t;
+        qhi = q;
+      }
+      double tn = 1.0;
+      for (int i = 0; i < n; ++i) tn *= t;
+      const double tol = fmax_(1e-10 * t, 0.1 * width * tn / std::fabs(dq));
+      if (lo > lo0 && hi - lo <= tol) break;
+      const double step = q / dq;
+      tn = t - step;
+      if (std::fabs(step) <= tol) {
+        // Converged, perhaps from above (Newton stays on the convex side): look just below.
+        const double x = t - 4.0 * std::fabs(step) - 4e-16 * t;
+        if (x > lo && x < hi) {
+          double qx, dx;
+          eval(x, qx, dx);
+          if (qx > 0.0) {
+            lo = x;
+            break;
+          }
+          hi = x;
+          qhi = qx;
+        } else if (lo > lo0) {
+          break;
+        }
+      }
+      if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);  // outside the bracket: bisection
+      t = tn;
+    }
+    return lo;
+  }
+
+  // The extent from lo given q's Bernstein coefficients b on [lo, hi] (b[0] = q(lo) > 0).
+  double operator()(const double* b, double lo, double hi, int depth) const {
+    if (!(b[0] > 0.0)) return lo;
+    int changes = 0;
+    double last = b[0];
+    for (int k = 1; k <= n; ++k) {
+      if (b[k] != 0.0 && (b[k] > 0.0) != (last > 0.0)) {
+        ++changes;
+        last = b[k];
+      }
+      if (!(b[k] == b[k])) return lo;  // NaN: nothing is proven
+    }
+    if (changes == 0) return hi;
+    if (changes == 1 && !(b[n] > 0.0)) return polish(lo, hi, b[0], b[n]);
+    if (depth >= 24) return lo;
+    double left[n + 1], right[n + 1], w[n + 1];
+    for (int k = 0; k <= n; ++k) w[k] = b[k];
+    for (int r = 0; r <= n; ++r) {
+      left[r] = w[0];
+      right[n - r] = w[n - r];
+      for (int k = 0; k < n - r; ++k) w[k] = 0.5 * (w[k] + w[k + 1]);
+    }
+    const double mid = 0.5 * (lo + hi);
+    const double x = (*this)(left, lo, mid, depth + 1);
+    if (x < mid) return x;
+    return (*this)(right, mid, hi, depth + 1);
+  }
+};
+
+// The weights C(k, i) / C(n, i) that turn power coefficients on [0, 1] into Bernstein ones.
+template <int n>
+struct BernsteinWeights {
+  double w[n + 1][n + 1] = {};
+  constexpr BernsteinWeights() {
+    double binom[n + 1][n + 1] = {};
+    for (int k = 0; k <= n; ++k) {
+      binom[k][0] = 1.0;
+      for (int i = 1; i <= k; ++i) binom[k][i] = binom[k - 1][i - 1] + (i < k ? binom[k - 1][i] : 0.0);
+    }
+    for (int k = 0; k <= n; ++k)
+      for (int i = 0; i <= k; ++i) w[k][i] = binom[k][i] / binom[n][i];
+  }
+};
+
+template <int n>
+double positive_extent(const double* a, double H) {
+  static constexpr BernsteinWeights<n> W{};
+  // Bernstein coefficients on [0, H]: b_k = sum_{i <= k} C(k, i) / C(n, i) a_i H^i.
+  double al[n + 1], b[n + 1], hp = 1.0;
+  for (int i = 0; i <= n; ++i) {
+    al[i] = a[i] * hp;
+    hp *= H;
+  }
+  for (int k = 0; k <= n; ++k) {
+    b[k] = 0.0;
+    for (int i = 0; i <= k; ++i) b[k] += W.w[k][i] * al[i];
+  }
+  return PositiveExtent<n>{a}(b, 0.0, H, 0);
 }
 
-// Step for a contact function at an event restart, where it starts at exactly 0 with zero slope
-// (a landing with e = 0, or a lift-off at rest): curvature d2F > 0 towards the safe side and
-// |F'''| <= b3 keep F >= d2F h^2 / 4 > 0 up to h = 1.5 d2F / b3, far beyond round-off.
-inline Step contact_step(double t, double F, double dF, double b, double d2F, double b3) {
-  if (F == 0.0 && dF == 0.0 && d2F > 0.0) return {b3 > 0.0 ? 1.5 * d2F / b3 : kInf, false};
-  return root_step(t, F, dF, b);
+// Step for a function with Taylor coefficients c[0..5] and remainder bound R over [0, H]: the
+// extent over which L > 0 (so f > 0), or, once the root of f is bracketed to within kNewtonTol
+// between the roots of L and U, a step just past the root of U, where f < 0. A restart exactly at
+// a root (c[0] = 0, and c[1] = 0 too after a landing at rest) deflates the zero coefficients:
+// f = s^j (c_j + ...) keeps its sign while the bracket does. Nothing is proven (h = 0) when the
+// first non-zero coefficient is not positive, or for non-finite input.
+inline Step taylor_step(double t, const double c[kTaylor], double R, double H) {
+  int j = 0;
+  while (j < 2 && c[j] == 0.0) ++j;
+  if (!(c[j] > 0.0) || !(R >= 0.0)) return {0.0, false};
+  double a[kTaylor + 1];
+  const int n = kTaylor - j;
+  for (int i = 0; i < n; ++i) a[i] = c[i + j];
+  a[n] = -R;
+  const double s = j == 0 ? positive_extent<kTaylor>(a, H) : j == 1 ? positive_extent<kTaylor - 1>(a, H) : positive_extent<kTaylor - 2>(a, H);
+  if (!(s > 0.0) || s >= H) return {s, false};
+  // Certification at the end of the extent: U(s) and its slope there.
+  const double s5 = s * s * s * s * s, s6 = s5 * s;
+  double L = -R, dL = 0.0;
+  for (int i = kTaylor - 1; i >= 0; --i) {
+    dL = dL * s + L;
+    L = L * s + c[i];
+  }
+  const double U = fmax_(L, 0.0) + 2.0 * R * s6, dU = dL + 12.0 * R * s5;
+  if (dU < 0.0) {
+    const double err = U / -dU;  // the root of f lies in [s, s + err] to first order
+    if (err <= kNewtonTol) return {s + 2.0 * err + 4.5e-16 * fmax_(1.0, t + s), true};
+  }
+  return {s, false};
 }
 
 }  // namespace liftoff::detail::exact

@@ -81,7 +81,7 @@ SweepOptions threads(int n, std::optional<Method> method = std::nullopt) {
 
 TEST_CASE("faults: a tiny max_steps ends with step_limit and says so", "[hardening][faults]") {
   for (const Method m : kMethods) {
-    for (const long steps : {1L, 10L}) {
+    for (const long steps : {1L, 5L}) {  // both end before T = 1/8 s at 8 Hz
       SolverOptions o = with_method(m);
       o.max_steps = steps;
       INFO(method_name(m) << " max_steps = " << steps);
