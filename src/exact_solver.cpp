@@ -100,7 +100,9 @@ Outcome Case::air_running(double t0, State s0) {
     const double cx[kTaylor] = {x[0], x[1], x[2] / 2.0, x[3] / 6.0, x[4] / 24.0, x[5] / 120.0};
     const double sv = (p.v > 0.0 || (p.v == 0.0 && x[2] > 0.0)) ? 1.0 : -1.0;
     const double cv[kTaylor] = {sv * x[1], sv * x[2], sv * x[3] / 2.0, sv * x[4] / 6.0, sv * x[5] / 24.0, sv * x[6] / 120.0};
-    const Step sx = taylor_step(p.t, cx, R_x, rest), svs = taylor_step(p.t, cv, R_v, rest);
+    // The apex only matters before the touchdown step ends: a shorter horizon is cheaper.
+    const Step sx = taylor_step(p.t, cx, R_x, rest);
+    const Step svs = taylor_step(p.t, cv, R_v, fmin_(rest, sx.h));
     double h = fmin_(sx.h, svs.h);
     const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
     if (h < kStepFloor && !newton) h = kStepFloor;

@@ -49,11 +49,13 @@ template <int n>
 struct PositiveExtent {
   const double* a;  // q in the power basis, for the polishing
 
-  // q and q' at s (Horner).
-  void eval(double s, double& q, double& dq) const {
+  // q, q' and q''/2 at s (Horner; the three chains run side by side).
+  void eval(double s, double& q, double& dq, double& hq) const {
     q = a[n];
     dq = 0.0;
+    hq = 0.0;
     for (int i = n - 1; i >= 0; --i) {
+      hq = hq * s + dq;
       dq = dq * s + q;
       q = q * s + a[i];
     }
@@ -70,8 +72,8 @@ struct PositiveExtent {
     const double lo0 = lo;
     double t = lo + (hi - lo) * (qlo / (qlo - qhi));
     for (int it = 0; it < 100; ++it) {
-      double q, dq;
-      eval(t, q, dq);
+      double q, dq, hq;
+      eval(t, q, dq, hq);
       if (q > 0.0) {
         lo = t;
         qlo = q;
@@ -83,14 +85,17 @@ struct PositiveExtent {
       for (int i = 0; i < n; ++i) tn *= t;
       const double tol = fmax_(1e-10 * t, 0.1 * width * tn / std::fabs(dq));
       if (lo > lo0 && hi - lo <= tol) break;
-      const double step = q / dq;
+      // Halley's step q / (q' (1 - q q'' / (2 q'^2))), one division; Newton's when the
+      // correction is large. Cubic convergence at Newton's latency: the chains run side by side.
+      const double d2 = dq * dq, D = d2 - q * hq;
+      const double step = D > 0.5 * d2 && D < 2.0 * d2 ? q * dq / D : q / dq;
       tn = t - step;
       if (std::fabs(step) <= tol) {
         // Converged, perhaps from above (Newton stays on the convex side): look just below.
         const double x = t - 4.0 * std::fabs(step) - 4e-16 * t;
         if (x > lo && x < hi) {
-          double qx, dx;
-          eval(x, qx, dx);
+          double qx, dx, hx;
+          eval(x, qx, dx, hx);
           if (qx > 0.0) {
             lo = x;
             break;
@@ -176,7 +181,11 @@ double positive_extent(const double* a, double H) {
 inline Step taylor_step(double t, const double c[kTaylor], double R, double H) {
   int j = 0;
   while (j < 2 && c[j] == 0.0) ++j;
-  if (!(c[j] > 0.0) || !(R >= 0.0)) return {0.0, false};
+  if (!(c[j] > 0.0) || !(R >= 0.0)) {
+    // Exactly at the root and leaving the safe side (a step landed on f = 0.0): cross at once.
+    if (j > 0 && c[j] < 0.0 && R >= 0.0) return {4.5e-16 * fmax_(1.0, t), true};
+    return {0.0, false};
+  }
   double a[kTaylor + 1];
   const int n = kTaylor - j;
   for (int i = 0; i < n; ++i) a[i] = c[i + j];
