@@ -59,11 +59,33 @@ inline Cx expi(double x) {
 // Imaginary part of a product, without forming the real part.
 inline double im_mul(Cx a, Cx b) { return a.re * b.im + a.im * b.re; }
 
-// phi1(z) = (e^z - 1) / z by its Taylor series; used for |z| < 1/2, where 18 terms reach 1e-17.
+// phi1(z) = (e^z - 1) / z = sum_k z^k / (k+1)! by its Taylor series; used for |z| < 1/2, where
+// 16 terms reach 1e-19. Estrin's scheme (pairs, then powers z^2, z^4, z^8) keeps the chain of
+// dependent complex products four deep instead of fifteen.
 inline Cx phi1(Cx z) {
-  Cx r{1.0, 0.0};
-  for (int k = 18; k >= 2; --k) r = Cx{1.0, 0.0} + (1.0 / k) * (z * r);
-  return r;
+  constexpr double c[16] = {1.0,
+                            1.0 / 2,
+                            1.0 / 6,
+                            1.0 / 24,
+                            1.0 / 120,
+                            1.0 / 720,
+                            1.0 / 5040,
+                            1.0 / 40320,
+                            1.0 / 362880,
+                            1.0 / 3628800,
+                            1.0 / 39916800,
+                            1.0 / 479001600,
+                            1.0 / 6227020800.0,
+                            1.0 / 87178291200.0,
+                            1.0 / 1307674368000.0,
+                            1.0 / 20922789888000.0};
+  Cx p[8];
+  for (int k = 0; k < 8; ++k) p[k] = Cx{c[2 * k], 0.0} + c[2 * k + 1] * z;
+  const Cx z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  Cx q[4];
+  for (int k = 0; k < 4; ++k) q[k] = p[2 * k] + z2 * p[2 * k + 1];
+  const Cx r0 = q[0] + z4 * q[1], r1 = q[2] + z4 * q[3];
+  return r0 + z8 * r1;
 }
 
 }  // namespace liftoff::detail::exact
