@@ -51,8 +51,10 @@ Outcome Case::ground_running(double t0, State s0) {
     ground_norms(C_, j, Y);
     ground_bounds(C_, Y, H, j);
     // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(6)| <= D[6].
-    const double c[kTaylor] = {-p.x, -p.v, -j.d[2] / 2.0, -j.d[3] / 6.0, -j.d[4] / 24.0, -j.d[5] / 120.0};
-    const Step sx = taylor_step(p.t, c, j.D[6] / 720.0, H);
+    double c[kTaylor];
+    for (int k = 0; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
+    c[0] = -p.x;
+    const Step sx = taylor_step(p.t, c, j.D[kTaylor] * kInvFactorial[kTaylor], H);
     double h = sx.h;
     // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
     if (h < kStepFloor && !sx.newton) h = kStepFloor;
@@ -82,8 +84,9 @@ Outcome Case::air_running(double t0, State s0) {
   const AirSegment seg(M, t0, s0);
   const Phase phase{false, true};
   // In the air x^(k) = -(m_a/m) x_a^(k) for k >= 3: |x^(6)| <= (m_a/m) A w^6, |x^(7)| <= that times w.
-  const double w2 = M.w * M.w, b6 = M.ma_m * M.A * w2 * w2 * w2;
-  const double R_x = b6 / 720.0, R_v = b6 * M.w / 720.0;
+  double bn = M.ma_m * M.A;
+  for (int k = 0; k < kTaylor; ++k) bn *= M.w;
+  const double w2 = M.w * M.w, R_x = bn * kInvFactorial[kTaylor], R_v = bn * M.w * kInvFactorial[kTaylor];
   Point p = seg.start();
   Outcome o{End::stop, M.T, p.state()};
   while (true) {
@@ -97,9 +100,12 @@ Outcome Case::air_running(double t0, State s0) {
     }
     x[2] -= M.g;
     // Touchdown: the safe side is x > 0. Apexes: zeros of v (both ways, only downward ones count).
-    const double cx[kTaylor] = {x[0], x[1], x[2] / 2.0, x[3] / 6.0, x[4] / 24.0, x[5] / 120.0};
     const double sv = (p.v > 0.0 || (p.v == 0.0 && x[2] > 0.0)) ? 1.0 : -1.0;
-    const double cv[kTaylor] = {sv * x[1], sv * x[2], sv * x[3] / 2.0, sv * x[4] / 6.0, sv * x[5] / 24.0, sv * x[6] / 120.0};
+    double cx[kTaylor], cv[kTaylor];
+    for (int k = 0; k < kTaylor; ++k) {
+      cx[k] = x[k] * kInvFactorial[k];
+      cv[k] = sv * x[k + 1] * kInvFactorial[k];
+    }
     // The apex only matters before the touchdown step ends: a shorter horizon is cheaper.
     const Step sx = taylor_step(p.t, cx, R_x, rest);
     const Step svs = taylor_step(p.t, cv, R_v, fmin_(rest, sx.h));

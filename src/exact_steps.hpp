@@ -39,6 +39,7 @@ struct Step {
 // c[0..5], c[0] = f >= 0 on the safe side) with |f^(6)| <= 720 R over the coming horizon H, so
 // that L(s) = p(s) - R s^6 <= f(s) <= U(s) = p(s) + R s^6 there, p the Taylor polynomial.
 constexpr int kTaylor = 6;
+constexpr double kInvFactorial[8] = {1.0, 1.0, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 / 120, 1.0 / 720, 1.0 / 5040};
 
 // How far the polynomial q = a[0] + ... + a[n] s^n (a[0] > 0) provably stays positive on
 // [0, H], found without evaluating f: q's Bernstein coefficients on an interval bound the
@@ -67,10 +68,9 @@ struct PositiveExtent {
   // relative 1e-9: a step that ends there leaves a distance to the root so short that the next
   // Taylor model brackets it to round-off. Newton's method, the bracket's secant point whenever
   // Newton leaves the bracket.
-  double polish(double lo, double hi, double qlo, double qhi) const {
+  double polish(double lo, double hi, double qlo, double qhi, double t) const {
     const double width = -2.0 * a[n];  // q's share of U - L is width s^n
     const double lo0 = lo;
-    double t = lo + (hi - lo) * (qlo / (qlo - qhi));
     for (int it = 0; it < 100; ++it) {
       double q, dq, hq;
       eval(t, q, dq, hq);
@@ -125,7 +125,13 @@ struct PositiveExtent {
       if (!(b[k] == b[k])) return lo;  // NaN: nothing is proven
     }
     if (changes == 0) return hi;
-    if (changes == 1 && !(b[n] > 0.0)) return polish(lo, hi, b[0], b[n]);
+    if (changes == 1 && !(b[n] > 0.0)) {
+      // Start where the control polygon crosses zero: close to the root for a smooth q.
+      int k = 1;
+      while (k < n && b[k] > 0.0) ++k;
+      const double u = ((k - 1) + b[k - 1] / (b[k - 1] - b[k])) / n;
+      return polish(lo, hi, b[0], b[n], lo + u * (hi - lo));
+    }
     if (depth >= 24) return lo;
     double left[n + 1], right[n + 1], w[n + 1];
     for (int k = 0; k <= n; ++k) w[k] = b[k];
@@ -193,13 +199,14 @@ inline Step taylor_step(double t, const double c[kTaylor], double R, double H) {
   const double s = j == 0 ? positive_extent<kTaylor>(a, H) : j == 1 ? positive_extent<kTaylor - 1>(a, H) : positive_extent<kTaylor - 2>(a, H);
   if (!(s > 0.0) || s >= H) return {s, false};
   // Certification at the end of the extent: U(s) and its slope there.
-  const double s5 = s * s * s * s * s, s6 = s5 * s;
+  double sn1 = 1.0;  // s^(kTaylor - 1)
+  for (int i = 1; i < kTaylor; ++i) sn1 *= s;
   double L = -R, dL = 0.0;
   for (int i = kTaylor - 1; i >= 0; --i) {
     dL = dL * s + L;
     L = L * s + c[i];
   }
-  const double U = fmax_(L, 0.0) + 2.0 * R * s6, dU = dL + 12.0 * R * s5;
+  const double U = fmax_(L, 0.0) + 2.0 * R * sn1 * s, dU = dL + 2.0 * kTaylor * R * sn1;
   if (dU < 0.0) {
     const double err = U / -dU;  // the root of f lies in [s, s + err] to first order
     if (err <= kNewtonTol) return {s + 2.0 * err + 4.5e-16 * fmax_(1.0, t + s), true};
