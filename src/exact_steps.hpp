@@ -62,25 +62,19 @@ struct PositiveExtent {
     }
   }
 
-  // The root in (lo, hi) of q, given q(lo) > 0 >= q(hi) and that it is the only one: a point
-  // below it where q > 0. It need not be closer than a tenth of the distance by which f's root
-  // may lie beyond it (2 R s^6 / |L'|, L = q s^j, the remainder's width), nor closer than a
-  // relative 1e-9: a step that ends there leaves a distance to the root so short that the next
-  // Taylor model brackets it to round-off. Newton's method, the bracket's secant point whenever
-  // Newton leaves the bracket.
-  double polish(double lo, double hi, double qlo, double qhi, double t) const {
+  // The root in (lo, hi) of q, given q(lo) > 0 >= q(hi) and that it is the only one, from the
+  // guess t: a point below it where q > 0. It need not be closer than a tenth of the distance by
+  // which f's root may lie beyond it (2 R s^6 / |L'|, L = q s^j, the remainder's width), nor
+  // closer than a relative 1e-10: a step that ends there leaves a distance to the root so short
+  // that the next Taylor model brackets it to round-off. Halley's method, bisection whenever it
+  // leaves the bracket.
+  double polish(double lo, double hi, double t) const {
     const double width = -2.0 * a[n];  // q's share of U - L is width s^n
     const double lo0 = lo;
     for (int it = 0; it < 100; ++it) {
       double q, dq, hq;
       eval(t, q, dq, hq);
-      if (q > 0.0) {
-        lo = t;
-        qlo = q;
-      } else {
-        hi = t;
-        qhi = q;
-      }
+      (q > 0.0 ? lo : hi) = t;
       double tn = 1.0;
       for (int i = 0; i < n; ++i) tn *= t;
       const double tol = fmax_(1e-10 * t, 0.1 * width * tn / std::fabs(dq));
@@ -101,7 +95,6 @@ struct PositiveExtent {
             break;
           }
           hi = x;
-          qhi = qx;
         } else if (lo > lo0) {
           break;
         }
@@ -130,7 +123,7 @@ struct PositiveExtent {
       int k = 1;
       while (k < n && b[k] > 0.0) ++k;
       const double u = ((k - 1) + b[k - 1] / (b[k - 1] - b[k])) / n;
-      return polish(lo, hi, b[0], b[n], lo + u * (hi - lo));
+      return polish(lo, hi, lo + u * (hi - lo));
     }
     if (depth >= 24) return lo;
     double left[n + 1], right[n + 1], w[n + 1];
