@@ -57,12 +57,15 @@ struct Model {
   }
   /// Deformation power P_def = m_p x'' x' + m_a x_A'' x_A' [W], impulses left out.
   double p_def(double t, double x, double v, Phase p) const {
-    // One sine and cosine of the forcing angle for x_a' and x_a'' (as in accel, xa_dot, xa_ddot).
+    const double th = w * t + phi;
+    return p.running ? p_def(x, v, p, std::sin(th), std::cos(th)) : p_def(x, v, p, 0.0, 0.0);
+  }
+  /// P_def given the sine and cosine of the forcing angle w t + phi (ignored once stopped).
+  double p_def(double x, double v, Phase p, double sin_th, double cos_th) const {
     double xa1 = 0.0, xa2 = 0.0;
     if (p.running) {
-      const double th = w * t + phi;
-      xa1 = A * w * std::cos(th);
-      xa2 = -A * w * w * std::sin(th);
+      xa1 = A * w * cos_th;
+      xa2 = -A * w * w * sin_th;
     }
     const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
     return m_p * a * v + m_a * (a + xa2) * (v + xa1);

@@ -41,7 +41,13 @@ void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State
 }
 
 void Recorder::power_candidate(double t, State s, Phase p) {
-  const double power = model_.p_def(t, s.x, s.v, p);
+  if (p.running && !(t == trig_t_)) {
+    const double th = model_.w * t + model_.phi;
+    trig_t_ = t;
+    trig_s_ = std::sin(th);
+    trig_c_ = std::cos(th);
+  }
+  const double power = model_.p_def(s.x, s.v, p, trig_s_, trig_c_);
   if (power > out_.peak_power) out_.peak_power = power;
 }
 

@@ -2,6 +2,8 @@
 // Turns a solver's events and samples into a JumpResult: flights, summary, trajectory rows.
 // Both solvers drive it, so every result field has one definition (MODEL.md's results table).
 
+#include <limits>
+
 #include "liftoff/result.hpp"
 #include "liftoff/simulate.hpp"
 #include "model.hpp"
@@ -67,6 +69,8 @@ class Recorder {
   long next_sample_ = 1;  // t = 0 is covered by the start event's rows
   bool stopped_ = false;  // the actuator-stop event has been recorded
   double work_ = 0.0;     // running sum for JumpResult::work
+  // The forcing angle's sine and cosine at trig_t_, shared by the rows of one event.
+  double trig_t_ = std::numeric_limits<double>::quiet_NaN(), trig_s_ = 0.0, trig_c_ = 0.0;
 };
 
 }  // namespace liftoff::detail
