@@ -35,15 +35,13 @@ inline double cubic_max(double c0, double c1, double c2, double c3, double S) {
 // of travel (P[1] and P[3] with the sign of that direction) and B >= |P_def^(5)|: the Taylor
 // polynomial plus B s^5 / 5!, its terms above the cubic (quadratic) folded down with s <= S.
 inline double side_upper(const double P[kPower], double B, double S, double best) {
-  const double c4 = fmax_(P[4] / 24.0, 0.0) * S + B / 120.0 * S * S;  // what s^4, s^5 add to c3
-  const double c3 = P[3] / 6.0 + c4;
+  const double c4 = fmax_(P[4] * (1.0 / 24), 0.0) * S + B * (1.0 / 120) * S * S;  // what s^4, s^5 add to c3
+  const double c3 = P[3] * (1.0 / 6) + c4;
   // The quadratic fold alone first: cheap, and often enough.
   const double c2 = 0.5 * P[2] + fmax_(c3, 0.0) * S;
   double q = fmax_(P[0], P[0] + S * (P[1] + S * c2));
-  if (c2 < 0.0) {
-    const double r = -P[1] / (2.0 * c2);
-    if (r > 0.0 && r < S) q = P[0] - 0.25 * P[1] * P[1] / c2;
-  }
+  // An interior maximum at -P[1] / (2 c2) in (0, S), tested without dividing.
+  if (c2 < 0.0 && P[1] > 0.0 && P[1] < -2.0 * c2 * S) q = P[0] - 0.25 * P[1] * P[1] / c2;
   if (q <= best) return q;
   return fmin_(q, cubic_max(P[0], P[1], 0.5 * P[2], c3, S));
 }
