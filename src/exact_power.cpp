@@ -83,11 +83,21 @@ PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B)
 
 void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b) {
   // P_def is concave on [a, b] with P_def'(a) > 0 > P_def'(b): its maximum is the one root of
-  // P_def' there. Safeguarded Halley from the secant point; the value is converged once the
-  // quadratic deficit P'^2 / (2 |P''|) is below round-off.
+  // P_def' there. Safeguarded Halley from a guess; the value is converged once the quadratic
+  // deficit P'^2 / (2 |P''|) is below round-off. The guess: Newton on the Taylor model of P_def'
+  // from the nearer end, started at the secant point (no evaluation).
   double lo = a.t, hi = b.t;
   double t = a.t + (b.t - a.t) * (a.P[1] / (a.P[1] - b.P[1]));
   if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+  const PowerEnd& e = t - lo <= hi - t ? a : b;
+  for (int i = 0; i < 3; ++i) {
+    const double s = t - e.t;
+    const double d1 = e.P[1] + s * (e.P[2] + s * (0.5 * e.P[3] + s * (e.P[4] * (1.0 / 6))));
+    const double d2 = e.P[2] + s * (e.P[3] + s * (0.5 * e.P[4]));
+    const double tn = t - d1 / d2;
+    if (!(tn > lo && tn < hi)) break;
+    t = tn;
+  }
   double& best = out_.peak_power;
   for (int i = 0; i < 60; ++i) {
     if (over_steps()) {
