@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <complex>
 #include <vector>
 
 #include "core_support.hpp"
@@ -136,4 +137,40 @@ TEST_CASE("exact resonance without damping (t sin t solution) agrees with CVODE 
     REQUIRE(c.trajectory.size() == a.trajectory.size());
     CHECK(max_row_difference(c.trajectory, a.trajectory) <= 0.05 * std::fabs(d));
   }
+}
+
+TEST_CASE("the first lift-off time is the root of the ground closed form to 1e-15 s (paper grid)", "[exact][events]") {
+  // Until the first lift-off x = x_eq + e^{-sigma t} (a cos(wd t) + b sin(wd t)) + Im[X e^{i theta}],
+  // X = F / (w0^2 - w^2 + 2 i sigma w), F = (m_a/m) A w^2, theta = w t + phi: the steady state
+  // plus the transient that starts at rest at x_eq after the start impulse. Evaluated here in long
+  // double, independently of the solver's form: at the reported lift-off x must be 0 to within
+  // the time the solver allows itself past the root (a few 1e-16 s) times the take-off velocity.
+  using LD = long double;
+  const RobotParams robot;
+  const LD m = robot.mass(), ma_m = robot.m_a / m, w0sq = LD(robot.k) / m, sigma = LD(robot.damping()) / (2 * m);
+  const LD wd = std::sqrt(w0sq - sigma * sigma), x_eq = -LD(robot.g) * m / robot.k;
+  int checked = 0;
+  double worst = 0.0;
+  for (int i = 0; i < 112; ++i) {
+    for (int j = 0; j < 60; ++j) {
+      const double f = paper_frequency(i), phi = paper_phase(j), A = 0.004;
+      const JumpResult r = simulate(robot, drive(f, phi, A), exact_options());
+      if (r.n_flights == 0 || !(r.t_first_liftoff < 1.0 / f)) continue;
+      const LD w = 2 * LD(M_PI) * f, F = ma_m * A * w * w;
+      const std::complex<LD> X = F / std::complex<LD>(w0sq - w * w, 2 * sigma * w);
+      const std::complex<LD> e0 = X * std::polar(LD(1), LD(phi));
+      const LD v0 = -ma_m * A * w * std::cos(LD(phi));  // after the start impulse
+      const LD a = -e0.imag(), b = (v0 - w * e0.real() + sigma * a) / wd;
+      const LD t = r.t_first_liftoff;
+      const LD x = x_eq + std::exp(-sigma * t) * (a * std::cos(wd * t) + b * std::sin(wd * t)) +
+                   (X * std::polar(LD(1), w * t + LD(phi))).imag();
+      const double v = r.flights.front().v_takeoff;
+      INFO("f = " << f << ", phi = " << phi << ": x(t_liftoff) = " << double(x) << " m, v = " << v);
+      CHECK(std::fabs(double(x)) <= 1e-15 * std::fabs(v) + 1e-18);
+      worst = std::max(worst, std::fabs(double(x)) / std::fabs(v));
+      ++checked;
+    }
+  }
+  INFO("worst |x| / v = " << worst << " s over " << checked << " lift-offs");
+  CHECK(checked > 3000);
 }
