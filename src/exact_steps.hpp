@@ -17,11 +17,13 @@
 // narrower than kNewtonTol, the step goes just past the root of U, where f has changed sign, and
 // that is the event. No crossing can hide inside a step.
 //
-// Grazing rule. A crossing is reported when f is found on the other side of 0 (x >= 0 on the
-// ground, x <= 0 in the air) at an evaluated point. Steps never go below kStepFloor = 1e-14 s, so
-// an excursion across 0 that lasts less than that (at most |x''| kStepFloor^2 / 8 ~ 1e-26 m deep)
-// may be missed; a tangency that reaches exactly 0.0 counts as a crossing. Everything else is
-// resolved, to the round-off of the closed forms themselves (about 1e-19 m in x).
+// Grazing rule. A crossing is reported when f is found strictly on the other side of 0 (x > 0
+// on the ground, x < 0 in the air) at an evaluated point, as in the CVODE path: a tangency that
+// touches 0.0 and turns back is not a crossing, while a step that lands exactly on 0.0 with f
+// heading across is followed by one of a few ulps (taylor_step). Steps never go below
+// kStepFloor = 1e-14 s, so an excursion across 0 that lasts less than that (at most
+// |x''| kStepFloor^2 / 8 ~ 1e-26 m deep) may be missed. Everything else is resolved, to the
+// round-off of the closed forms themselves (about 1e-19 m in x).
 
 namespace liftoff::detail::exact {
 
