@@ -51,12 +51,15 @@ inline void reversed(const double P[kPower], double R[kPower]) {
   for (int n = 0; n < kPower; ++n) R[n] = n % 2 ? -P[n] : P[n];
 }
 
-// An upper bound of P_def on [a, b]: the left half from a, the right half from b.
+// An upper bound of P_def on [a, b] (the left half from a, the right half from b), or of its left
+// half alone when that is already above best.
 inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B, double best) {
   const double S = 0.5 * (b.t - a.t);
+  const double left = side_upper(a.P, B, S, best);
+  if (left > best) return left;  // enough to go on: the right half need not be bounded
   double Rb[kPower];
   reversed(b.P, Rb);
-  return fmax_(side_upper(a.P, B, S, best), side_upper(Rb, B, S, best));
+  return fmax_(left, side_upper(Rb, B, S, best));
 }
 
 // Whether P_def'' < 0 on [a, b], from the expansions of P_def'' at both ends over each half.

@@ -79,14 +79,15 @@ struct PositiveExtent {
       (q > 0.0 ? lo : hi) = t;
       double tn = 1.0;
       for (int i = 0; i < n; ++i) tn *= t;
-      const double tol = fmax_(1e-10 * t, 0.1 * width * tn / std::fabs(dq));
-      if (lo > lo0 && hi - lo <= tol) break;
+      // tol = max(1e-10 t, a tenth of the width), kept multiplied by |q'| to save a division.
+      const double adq = std::fabs(dq), tol_dq = fmax_(1e-10 * t * adq, 0.1 * width * tn);
+      if (lo > lo0 && (hi - lo) * adq <= tol_dq) break;
       // Halley's step q / (q' (1 - q q'' / (2 q'^2))), one division; Newton's when the
       // correction is large. Cubic convergence at Newton's latency: the chains run side by side.
       const double d2 = dq * dq, D = d2 - q * hq;
       const double step = D > 0.5 * d2 && D < 2.0 * d2 ? q * dq / D : q / dq;
       tn = t - step;
-      if (std::fabs(step) <= tol) {
+      if (std::fabs(step) * adq <= tol_dq) {
         // Converged, perhaps from above (Newton stays on the convex side): look just below.
         const double x = t - 4.0 * std::fabs(step) - 4e-16 * t;
         if (x > lo && x < hi) {
