@@ -174,6 +174,17 @@ double positive_extent(const double* a, double H) {
   return PositiveExtent<n>{a}(b, 0.0, H, 0);
 }
 
+// positive_extent of L / s^j (L = c[0] + ... + c[kTaylor-1] s^(kTaylor-1) - R s^kTaylor), whose
+// first j coefficients are 0.
+template <int j>
+double deflated_extent(const double c[kTaylor], double R, double H) {
+  constexpr int n = kTaylor - j;
+  double a[n + 1];
+  for (int i = 0; i < n; ++i) a[i] = c[i + j];
+  a[n] = -R;
+  return positive_extent<n>(a, H);
+}
+
 // Step for a function with Taylor coefficients c[0..5] and remainder bound R over [0, H]: the
 // extent over which L > 0 (so f > 0), or, once the root of f is bracketed to within kNewtonTol
 // between the roots of L and U, a step just past the root of U, where f < 0. A restart exactly at
@@ -188,11 +199,7 @@ inline Step taylor_step(double t, const double c[kTaylor], double R, double H) {
     if (j > 0 && c[j] < 0.0 && R >= 0.0) return {4.5e-16 * fmax_(1.0, t), true};
     return {0.0, false};
   }
-  double a[kTaylor + 1];
-  const int n = kTaylor - j;
-  for (int i = 0; i < n; ++i) a[i] = c[i + j];
-  a[n] = -R;
-  const double s = j == 0 ? positive_extent<kTaylor>(a, H) : j == 1 ? positive_extent<kTaylor - 1>(a, H) : positive_extent<kTaylor - 2>(a, H);
+  const double s = j == 0 ? deflated_extent<0>(c, R, H) : j == 1 ? deflated_extent<1>(c, R, H) : deflated_extent<2>(c, R, H);
   if (!(s > 0.0) || s >= H) return {s, false};
   // Certification at the end of the extent: U(s) and its slope there.
   double sn1 = 1.0;  // s^(kTaylor - 1)
