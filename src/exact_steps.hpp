@@ -52,16 +52,31 @@ template <int n>
 struct PositiveExtent {
   const double* a;  // q in the power basis, for the polishing
 
-  // q, q' and q''/2 at s (Horner; the three chains run side by side).
-  void eval(double s, double& q, double& dq, double& hq) const {
-    q = a[n];
-    dq = 0.0;
-    hq = 0.0;
-    for (int i = n - 1; i >= 0; --i) {
-      hq = hq * s + dq;
-      dq = dq * s + q;
-      q = q * s + a[i];
+  // t^k by squaring: a chain of about log2(k) products.
+  template <int k>
+  static double ipow(double t) {
+    if constexpr (k == 0) {
+      return 1.0;
+    } else if constexpr (k % 2 == 1) {
+      return t * ipow<k - 1>(t);
+    } else {
+      const double h = ipow<k / 2>(t);
+      return h * h;
     }
+  }
+
+  // c[0] + c[1] s + ... + c[7] s^7 by Estrin's scheme: three dependent products deep, not seven.
+  static double estrin7(const double c[8], double s, double s2, double s4) {
+    return (c[0] + c[1] * s) + s2 * (c[2] + c[3] * s) + s4 * ((c[4] + c[5] * s) + s2 * (c[6] + c[7] * s));
+  }
+
+  // q, q' and q''/2 from their coefficients (polish's c0, c1, c2), Estrin for all three.
+  static void eval(const double c0[8], const double c1[8], const double c2[8], double s, double& q, double& dq,
+                   double& hq) {
+    const double s2 = s * s, s4 = s2 * s2;
+    q = estrin7(c0, s, s2, s4);
+    dq = estrin7(c1, s, s2, s4);
+    hq = estrin7(c2, s, s2, s4);
   }
 
   // The root in (lo, hi) of q, given q(lo) > 0 >= q(hi) and that it is the only one, from the
@@ -71,14 +86,18 @@ struct PositiveExtent {
   // that the next Taylor model brackets it to round-off. Halley's method, bisection whenever it
   // leaves the bracket.
   double polish(double lo, double hi, double t) const {
+    static_assert(n <= 7, "estrin7 evaluates up to degree 7");
     const double width = -2.0 * a[n];  // q's share of U - L is width s^n
+    double c0[8] = {}, c1[8] = {}, c2[8] = {};  // q, q' and q''/2, padded to degree 7
+    for (int i = 0; i <= n; ++i) c0[i] = a[i];
+    for (int i = 0; i < n; ++i) c1[i] = (i + 1) * a[i + 1];
+    for (int i = 0; i + 1 < n; ++i) c2[i] = 0.5 * (i + 2) * (i + 1) * a[i + 2];
     const double lo0 = lo;
     for (int it = 0; it < 100; ++it) {
       double q, dq, hq;
-      eval(t, q, dq, hq);
+      eval(c0, c1, c2, t, q, dq, hq);
       (q > 0.0 ? lo : hi) = t;
-      double tn = 1.0;
-      for (int i = 0; i < n; ++i) tn *= t;
+      double tn = ipow<n>(t);
       // tol = max(1e-10 t, a tenth of the width), kept multiplied by |q'| to save a division.
       const double adq = std::fabs(dq), tol_dq = fmax_(1e-10 * t * adq, 0.1 * width * tn);
       if (lo > lo0 && (hi - lo) * adq <= tol_dq) break;
@@ -92,7 +111,7 @@ struct PositiveExtent {
         const double x = t - 4.0 * std::fabs(step) - 4e-16 * t;
         if (x > lo && x < hi) {
           double qx, dx, hx;
-          eval(x, qx, dx, hx);
+          eval(c0, c1, c2, x, qx, dx, hx);
           if (qx > 0.0) {
             lo = x;
             break;
