@@ -48,6 +48,8 @@ class Case {
   void run();
   /// Completes peak_power with the maxima of P_def on the running ground segments.
   void power_search();
+  /// Closed-form evaluations so far (the exact method's counterpart of integrator steps).
+  long evaluations() const { return evals_; }
 
  private:
   Outcome ground_running(double t0, State s0);

@@ -333,6 +333,7 @@ void ExactSolver::run(const Model& model, JumpResult& out) const {
   exact::Case c(model, options_, out);
   c.run();
   c.power_search();
+  out.stats.steps = c.evaluations();
 }
 
 }  // namespace liftoff::detail

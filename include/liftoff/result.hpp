@@ -81,7 +81,7 @@ struct Trajectory {
 
 /// Integrator work counters, summed over all segments of a case.
 struct SolverStats {
-  long steps = 0;      ///< integrator steps
+  long steps = 0;      ///< integrator steps (closed-form evaluations for the exact method)
   long rhs_evals = 0;  ///< right-hand-side evaluations
   long root_evals = 0; ///< root-function evaluations
   long restarts = 0;   ///< integrator (re)initialisations

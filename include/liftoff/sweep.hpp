@@ -76,7 +76,7 @@ struct SweepResult {
   std::vector<double> work;              ///< work on the centre of mass over [0, T] [J]
   std::vector<double> t_end;             ///< time the case ended [s]
   std::vector<Status> status;            ///< ok or why the case did not finish (one byte)
-  std::vector<std::uint32_t> steps;      ///< integrator steps (0 for the exact method) [-]
+  std::vector<std::uint32_t> steps;      ///< integrator steps (closed-form evaluations for exact) [-]
   std::vector<std::uint8_t> done;        ///< 1 once the case ran; 0 if a cancel stopped the sweep first
   std::map<std::size_t, std::string> messages;  ///< grid index -> solver message, failed cases only
   std::size_t n_done = 0;                ///< number of rows with done = 1

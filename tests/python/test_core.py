@@ -157,4 +157,4 @@ def test_exact_and_cvode_agree(f_ratio, phase):
     b = liftoff.simulate(f_ratio * F0, phase, method="cvode", rtol=1e-12, atol=1e-15)
     assert (a.mode, a.n_flights, a.status) == (b.mode, b.n_flights, b.status)
     assert a.h_max == pytest.approx(b.h_max, rel=1e-8)
-    assert a.stats["steps"] == 0
+    assert 0 < a.stats["steps"] < 100  # closed-form evaluations for the exact method
