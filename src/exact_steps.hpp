@@ -46,7 +46,7 @@ constexpr double kInvFactorial[8] = {1.0, 1.0, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 /
 // How far the polynomial q = a[0] + ... + a[n] s^n (a[0] > 0) provably stays positive on
 // [0, H], found without evaluating f: q's Bernstein coefficients on an interval bound the
 // number of its roots there (Descartes' rule of signs in the Bernstein basis). None: q > 0 on
-// all of it. Exactly one sign change: exactly one root, polished by Newton's method kept inside
+// all of it. Exactly one sign change: exactly one root, polished by Halley's method kept inside
 // its bracket. More: halve the interval (de Casteljau) and look left first.
 template <int n>
 struct PositiveExtent {
