@@ -130,17 +130,17 @@ struct PositiveExtent {
   // The extent from lo given q's Bernstein coefficients b on [lo, hi] (b[0] = q(lo) > 0).
   double operator()(const double* b, double lo, double hi, int depth) const {
     if (!(b[0] > 0.0)) return lo;
+    // Sign changes with a zero counted as negative: never fewer than Descartes' count (which
+    // skips zeros), so "none" and "one" stay proofs; counted without branches.
     int changes = 0;
-    double last = b[0];
+    bool nan = false;
     for (int k = 1; k <= n; ++k) {
-      if (b[k] != 0.0 && (b[k] > 0.0) != (last > 0.0)) {
-        ++changes;
-        last = b[k];
-      }
-      if (!(b[k] == b[k])) return lo;  // NaN: nothing is proven
+      changes += (b[k] > 0.0) != (b[k - 1] > 0.0);
+      nan |= b[k] != b[k];
     }
+    if (nan) return lo;  // nothing is proven
     if (changes == 0) return hi;
-    if (changes == 1 && !(b[n] > 0.0)) {
+    if (changes == 1) {  // b[n] <= 0 here
       // Start where the control polygon crosses zero: close to the root for a smooth q.
       int k = 1;
       while (k < n && b[k] > 0.0) ++k;
