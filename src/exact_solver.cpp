@@ -19,6 +19,8 @@ long g_exact_evals = 0;  // closed-form evaluations, for profiling builds only
 
 namespace liftoff::detail::exact {
 
+static_assert(kTaylor < kJet, "the ground jet must bound the Taylor models' remainder");
+
 namespace {
 
 // Samples the rows due strictly before t_end (a row at an event's time is the event's own).
@@ -50,7 +52,8 @@ Outcome Case::ground_running(double t0, State s0) {
     double Y[kNorms];
     ground_norms(C_, j, Y);
     ground_bounds(C_, Y, H, j);
-    // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(6)| <= D[6].
+    // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(kTaylor)| <=
+    // D[kTaylor] over the horizon.
     double c[kTaylor];
     for (int k = 0; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
     c[0] = -p.x;
@@ -83,7 +86,8 @@ Outcome Case::air_running(double t0, State s0) {
   const Model& M = M_;
   const AirSegment seg(M, t0, s0);
   const Phase phase{false, true};
-  // In the air x^(k) = -(m_a/m) x_a^(k) for k >= 3: |x^(6)| <= (m_a/m) A w^6, |x^(7)| <= that times w.
+  // In the air x^(k) = -(m_a/m) x_a^(k) for k >= 3: |x^(kTaylor)| <= (m_a/m) A w^kTaylor, and
+  // |v^(kTaylor)| that times w.
   double bn = M.ma_m * M.A;
   for (int k = 0; k < kTaylor; ++k) bn *= M.w;
   const double w2 = M.w * M.w, R_x = bn * kInvFactorial[kTaylor], R_v = bn * M.w * kInvFactorial[kTaylor];
