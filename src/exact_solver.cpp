@@ -54,9 +54,8 @@ Outcome Case::ground_running(double t0, State s0) {
     ground_bounds(C_, Y, H, j);
     // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(kTaylor)| <=
     // D[kTaylor] over the horizon.
-    double c[kTaylor];
-    for (int k = 0; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
-    c[0] = -p.x;
+    double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
+    for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
     const Step sx = taylor_step(p.t, c, j.D[kTaylor] * kInvFactorial[kTaylor], H);
     double h = sx.h;
     // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
