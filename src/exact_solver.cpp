@@ -74,6 +74,7 @@ Outcome Case::ground_running(double t0, State s0) {
     j.power(M, e.P);
     if (q.x > 0.0 || t_new == M.T) {
       nodes_.push_back(PowerNode{e, 0.0, si});
+      rec_.forcing_angle(q.t, q.s, q.c);  // for the event's rows
       if (q.x > 0.0) return Outcome{End::liftoff, q.t, State{0.0, q.v}};
       return Outcome{End::stop, M.T, q.state()};
     }
@@ -123,6 +124,7 @@ Outcome Case::air_running(double t0, State s0) {
     }
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
+    rec_.forcing_angle(q.t, q.s, q.c);  // for an event's rows
     if (q.x < 0.0) {  // a touchdown takes precedence over an apex at the same root, as in CVODE
       o = Outcome{End::touchdown, q.t, State{0.0, q.v}};
       break;

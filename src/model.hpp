@@ -22,24 +22,27 @@ struct Model {
   double ma_m, c_m, k_m;  // m_a/m, c/m, k/m
   // Actuation.
   double A, w, phi, T, N;
+  // The forcing angle's sine and cosine at the start (phi) and at the stop (2 pi N + phi), which
+  // every case needs several times.
+  double sin_start, cos_start, sin_stop, cos_stop;
 
   Model(const RobotParams& robot, const Actuation& act)
       : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()),
         g(robot.g), e(robot.e), ma_m(m_a / m), c_m(c / m), k_m(k / m),
-        A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles) {}
+        A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles),
+        sin_start(std::sin(phi)), cos_start(std::cos(phi)), sin_stop(std::sin(2.0 * M_PI * N + phi)),
+        cos_stop(std::cos(2.0 * M_PI * N + phi)) {}
 
   /// Actuator position x_a(t) relative to the rod [m] (held at its end value once stopped).
-  double xa(double t, bool running) const {
-    return A * std::sin(running ? w * t + phi : 2.0 * M_PI * N + phi);
-  }
+  double xa(double t, bool running) const { return A * (running ? std::sin(w * t + phi) : sin_stop); }
   /// x_a'(t) [m/s] while running.
   double xa_dot(double t, bool running) const { return running ? A * w * std::cos(w * t + phi) : 0.0; }
   /// x_a''(t) [m/s^2] while running.
   double xa_ddot(double t, bool running) const { return running ? -A * w * w * std::sin(w * t + phi) : 0.0; }
   /// x_a'(0+), the velocity the actuator jumps to at the start [m/s].
-  double xa_dot_start() const { return A * w * std::cos(phi); }
+  double xa_dot_start() const { return A * w * cos_start; }
   /// x_a'(T-), the velocity the actuator jumps from at the stop [m/s].
-  double xa_dot_stop() const { return A * w * std::cos(2.0 * M_PI * N + phi); }
+  double xa_dot_stop() const { return A * w * cos_stop; }
 
   /// Total external force on the robot: spring and damper on the ground, and gravity [N].
   double f_ext(double x, double v, bool ground) const {

@@ -40,19 +40,21 @@ void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State
   if (next_sample_time() <= t) ++next_sample_;
 }
 
+void Recorder::forcing_angle_at(double t) {
+  if (t == trig_t_) return;
+  const double th = model_.w * t + model_.phi;
+  forcing_angle(t, std::sin(th), std::cos(th));
+}
+
 void Recorder::power_candidate(double t, State s, Phase p) {
-  if (p.running && !(t == trig_t_)) {
-    const double th = model_.w * t + model_.phi;
-    trig_t_ = t;
-    trig_s_ = std::sin(th);
-    trig_c_ = std::cos(th);
-  }
+  if (p.running) forcing_angle_at(t);
   const double power = model_.p_def(s.x, s.v, p, trig_s_, trig_c_);
   if (power > out_.peak_power) out_.peak_power = power;
 }
 
 void Recorder::start(State before, State after, Phase p) {
-  const double vcm = model_.v_cm(0.0, after.v, true);
+  forcing_angle(0.0, model_.sin_start, model_.cos_start);
+  const double vcm = after.v + model_.ma_m * model_.xa_dot_start();
   work_ = -0.5 * model_.m * vcm * vcm;
   add_event(EventKind::start, 0.0, before, Phase{p.ground, false}, after, p);
   if (!p.ground) open_flight(0.0, after);  // a start in the air counts as the first flight
@@ -86,7 +88,9 @@ void Recorder::touchdown(double t, State before, State after, bool running) {
   out_.flights.back().t_touchdown = t;
   if (running) {
     // The collision is an impulse of the ground, not work of spring, damper or gravity.
-    const double vb = model_.v_cm(t, before.v, true), va = model_.v_cm(t, after.v, true);
+    forcing_angle_at(t);
+    const double xa_dot = model_.A * model_.w * trig_c_;
+    const double vb = before.v + model_.ma_m * xa_dot, va = after.v + model_.ma_m * xa_dot;
     work_ -= 0.5 * model_.m * (va * va - vb * vb);
   }
 }
@@ -97,6 +101,7 @@ void Recorder::actuator_stop(State before, State after, bool ground) {
   work_ += 0.5 * model_.m * vcm * vcm;
   out_.work = work_;
   stopped_ = true;
+  forcing_angle(T, model_.sin_stop, model_.cos_stop);
   add_event(EventKind::actuator_stop, T, before, Phase{ground, true}, after, Phase{ground, false});
   if (!ground) {
     // The flight's highest point so far may be this instant, if the stop jump turns v negative.
