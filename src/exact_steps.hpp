@@ -147,7 +147,7 @@ struct PositiveExtent {
       const double u = ((k - 1) + b[k - 1] / (b[k - 1] - b[k])) / n;
       return polish(lo, hi, lo + u * (hi - lo));
     }
-    if (depth >= 24) return lo;
+    if (depth >= 52) return lo;
     double left[n + 1], right[n + 1], w[n + 1];
     for (int k = 0; k <= n; ++k) w[k] = b[k];
     for (int r = 0; r <= n; ++r) {
@@ -182,12 +182,16 @@ double positive_extent(const double* a, double H) {
   static constexpr BernsteinWeights<n> W{};
   // Bernstein coefficients on [0, H]: b_k = sum_{i <= k} C(k, i) / C(n, i) a_i H^i.
   double al[n + 1], b[n + 1], hp = 1.0;
+#pragma GCC unroll 8
   for (int i = 0; i <= n; ++i) {
     al[i] = a[i] * hp;
     hp *= H;
   }
+  // Fully unrolled: the weights are then constants folded into the products.
+#pragma GCC unroll 8
   for (int k = 0; k <= n; ++k) {
     b[k] = 0.0;
+#pragma GCC unroll 8
     for (int i = 0; i <= k; ++i) b[k] += W.w[k][i] * al[i];
   }
   return PositiveExtent<n>{a}(b, 0.0, H, 0);
@@ -204,6 +208,40 @@ double deflated_extent(const double c[kTaylor], double R, double H) {
   return positive_extent<n>(a, H);
 }
 
+// The step for a root close ahead, found without root isolation: when f is provably decreasing
+// on [0, S], S twice p's linear root c[0] / -c[1], f has one root there at most, within err =
+// (|p(s)| + R s^6) / min |f'| of the root s of p (Newton's method). Gives the final step just past
+// it once err <= kNewtonTol, else false (nothing proven beyond what taylor_step finds itself).
+inline bool near_crossing(double t, const double c[kTaylor], double R, double H, Step& out) {
+  if (!(c[1] < 0.0)) return false;
+  const double s0 = c[0] / -c[1], S = 2.0 * s0;
+  if (!(S < H)) return false;
+  // max f' on [0, S] <= c1 + 2 |c2| S + ... + 5 |c5| S^4 + 6 R S^5.
+  double m1 = 6.0 * R;
+  for (int k = kTaylor - 1; k >= 2; --k) m1 = m1 * S + k * std::fabs(c[k]);
+  m1 = c[1] + m1 * S;
+  // The remainder alone must fit the tolerance: otherwise (a root still far) skip Newton.
+  const double s03 = s0 * s0 * s0;
+  if (!(m1 < 0.0) || !(R * s03 * s03 <= kNewtonTol * -m1)) return false;
+  double s = s0, q = 0.0;
+  for (int it = 0; it < 2; ++it) {
+    double dq = 0.0;
+    q = c[kTaylor - 1];
+    for (int k = kTaylor - 2; k >= 0; --k) {
+      dq = dq * s + q;
+      q = q * s + c[k];
+    }
+    s -= q / dq;
+  }
+  double q_s = c[kTaylor - 1], s6 = s * s * s;
+  for (int k = kTaylor - 2; k >= 0; --k) q_s = q_s * s + c[k];
+  s6 *= s6;
+  const double err = (std::fabs(q_s) + R * s6) / -m1;
+  if (!(s > 0.0) || !(err <= kNewtonTol) || !(s + 2.0 * err < S)) return false;
+  out = {s + 2.0 * err + 4.5e-16 * fmax_(1.0, t + s), true};
+  return true;
+}
+
 // Step for a function with Taylor coefficients c[0..5] and remainder bound R over [0, H]: the
 // extent over which L > 0 (so f > 0), or, once the root of f is bracketed to within kNewtonTol
 // between the roots of L and U, a step just past the root of U, where f < 0. A restart exactly at
@@ -218,6 +256,8 @@ inline Step taylor_step(double t, const double c[kTaylor], double R, double H) {
     if (j > 0 && c[j] < 0.0 && R >= 0.0) return {4.5e-16 * fmax_(1.0, t), true};
     return {0.0, false};
   }
+  Step near;
+  if (j == 0 && near_crossing(t, c, R, H, near)) return near;
   const double s = j == 0 ? deflated_extent<0>(c, R, H) : j == 1 ? deflated_extent<1>(c, R, H) : deflated_extent<2>(c, R, H);
   if (!(s > 0.0) || s >= H) return {s, false};
   // Certification at the end of the extent: U(s) and its slope there.
