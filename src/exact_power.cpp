@@ -84,11 +84,13 @@ PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B)
   return e;
 }
 
-void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b) {
+void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B) {
   // P_def is concave on [a, b] with P_def'(a) > 0 > P_def'(b): its maximum is the one root of
   // P_def' there. Safeguarded Halley from a guess; the value is converged once the quadratic
-  // deficit P'^2 / (2 |P''|) is below round-off. The guess: Newton on the Taylor model of P_def'
-  // from the nearer end, started at the secant point (no evaluation).
+  // deficit P'^2 / (2 |P''|) is below round-off, or once the maximum is so close to the last
+  // point that its Taylor polynomial (remainder below B s^5 / 5!, B >= |P_def^(5)|) gives the value
+  // to round-off with no further evaluation. The guess: Newton on the Taylor model of P_def' from
+  // the nearer end, started at the secant point (no evaluation).
   double lo = a.t, hi = b.t;
   double t = a.t + (b.t - a.t) * (a.P[1] / (a.P[1] - b.P[1]));
   if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
@@ -120,7 +122,23 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
     const double newton = -P[1] / P[2];
     const double den = 1.0 - 0.5 * newton * P[3] / P[2];
     double tn = t + (den > 0.5 && den < 2.0 ? newton / den : newton);
-    if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
+    if (!(tn > lo && tn < hi)) {
+      tn = 0.5 * (lo + hi);
+    } else if (double r = 2.0 * (tn - t), r2 = r * r; B * (r2 * r2 * r) <= 1.2e-15 * std::fabs(P[0])) {
+      // Within [t - r, t + r] the polynomial is P_def to 1e-17 relative: its own maximum (two
+      // Newton steps on its derivative from the Halley point) is the value.
+      double sm = tn - t;
+      for (int k = 0; k < 2; ++k) {
+        const double d1 = P[1] + sm * (P[2] + sm * (0.5 * P[3] + sm * (P[4] * (1.0 / 6))));
+        const double d2 = P[2] + sm * (P[3] + sm * (0.5 * P[4]));
+        sm -= d1 / d2;
+      }
+      if (std::fabs(sm) <= 0.5 * std::fabs(r)) {
+        const double value = P[0] + sm * (P[1] + sm * (0.5 * P[2] + sm * ((1.0 / 6) * P[3] + sm * (P[4] * (1.0 / 24)))));
+        if (value > best) best = value;
+        return;
+      }
+    }
     t = tn;
   }
 }
@@ -131,7 +149,7 @@ void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b
   if (!(power_upper(a, b, B, best) > best) || search_stopped_) return;
   const double h = b.t - a.t;
   if (concave(a, b, B)) {  // one maximum at most
-    if (a.P[1] > 0.0 && b.P[1] < 0.0) polish_power_max(seg, a, b);
+    if (a.P[1] > 0.0 && b.P[1] < 0.0) polish_power_max(seg, a, b, B);
     return;  // otherwise it is at an end, a node already counted
   }
   if (depth >= 64 || h <= 1e-15 * fmax_(1.0, b.t)) return;  // the bound is then round-off above the ends
