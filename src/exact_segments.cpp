@@ -8,7 +8,7 @@ namespace liftoff::detail::exact {
 
 GroundConstants::GroundConstants(const Model& M)
     : sigma(0.5 * M.c_m), w0(std::sqrt(M.k_m)), w0sq(M.k_m), inv_w0(1.0 / std::sqrt(M.k_m)), F(M.ma_m * M.A * M.w * M.w), w(M.w),
-      phi(M.phi), x_eq(-M.g / M.k_m) {
+      phi(M.phi), x_eq(-M.g / M.k_m), A(M.A) {
   const double zeta = sigma / w0;
   if (zeta < 0.5) regime = Regime::light;
   else if (zeta < 1.0) regime = Regime::under;
@@ -25,9 +25,8 @@ GroundConstants::GroundConstants(const Model& M)
     if (d1.re != 0.0 || d1.im != 0.0) inv_d1 = inverse(d1);
     inv_d2 = inverse(Cx{sigma, w + wd});  // i w - conj(lambda): never small
     inv_2iwd = inverse(Cx{0.0, 2.0 * wd});
-  } else {
-    X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
   }
+  X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
 }
 
 VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0) {

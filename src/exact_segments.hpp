@@ -35,8 +35,10 @@ struct GroundConstants {
   Regime regime;
   // Light damping (zeta < 1/2): the forced response through the poles lambda, conj(lambda).
   Cx lam{0, 0}, d1{0, 0}, inv_d1{0, 0}, inv_d2{0, 0}, inv_2iwd{0, 0};
-  // Heavier damping: the steady-state amplitude X = F / (w0^2 - w^2 + 2 i sigma w).
+  // The steady-state amplitude X = F / (w0^2 - w^2 + 2 i sigma w), for the closed form with
+  // heavier damping and for the modal bounds (not finite at undamped resonance).
   Cx X{0, 0};
+  double A;  // the actuator's amplitude
 
   /// Classifies the damping regime and precomputes the constants it needs.
   explicit GroundConstants(const Model& M);
@@ -210,14 +212,51 @@ struct Jet {
     P[4] = mp * (d[6] * d[1] + 5.0 * d[5] * d[2] + 10.0 * d[4] * d[3]) +
            ma * (e[6] * e[1] + 5.0 * e[5] * e[2] + 10.0 * e[4] * e[3]);
   }
-  // A bound on |P_def^(kPower)| over the step: Leibniz on the bounds of the factors.
-  double power_bound(const Model& M) const {
-    double E[kJet];
-    for (int k = 1; k < kJet; ++k) E[k] = D[k] + XA[k];
-    return M.m_p * (D[7] * D[1] + 6.0 * D[6] * D[2] + 15.0 * D[5] * D[3] + 10.0 * D[4] * D[4]) +
+  // A bound on |P_def^(kPower)| over the step: Leibniz on the bounds of the factors, D for x and
+  // D + XA for x_A, each capped by the segment's modal bounds (mD, mDA) where given.
+  double power_bound(const Model& M, const double* mD = nullptr, const double* mDA = nullptr) const {
+    double X[kJet], E[kJet];
+    for (int k = 1; k < kJet; ++k) {
+      X[k] = mD ? fmin_(D[k], mD[k]) : D[k];
+      E[k] = mDA ? fmin_(D[k] + XA[k], mDA[k]) : D[k] + XA[k];
+    }
+    return M.m_p * (X[7] * X[1] + 6.0 * X[6] * X[2] + 15.0 * X[5] * X[3] + 10.0 * X[4] * X[4]) +
            M.m_a * (E[7] * E[1] + 6.0 * E[6] * E[2] + 15.0 * E[5] * E[3] + 10.0 * E[4] * E[4]);
   }
 };
+
+// Bounds on |x^(k)| (D) and |x_A^(k)| (DA), k < kJet, over all of a running ground segment, from
+// its modal form (zeta < 1): u = x - x_eq = T + Im[X e^{i theta}] with the transient T =
+// Re[a e^{lambda tau}] never growing (|lambda| = w0), so |u^(k)| <= |a| w0^k + |X| w^k; and
+// x_A - x_eq = T + Im[(X + A) e^{i theta}], the same with |X + A|. Unlike Gronwall's they do not
+// grow with the horizon, and |X + A| is far below |X| + A where x and x_a move against each other,
+// as they do on the ground. Infinite where the modal form does not apply (zeta >= 1, resonance).
+struct ModalBounds {
+  double D[kJet], DA[kJet];
+};
+inline ModalBounds modal_bounds(const GroundConstants& C, const Point& p) {
+  ModalBounds b;
+  double amp = kInf, X = kInf, XA = kInf;
+  if (C.regime == Regime::light || C.regime == Regime::under) {
+    const Cx Xe = C.X * Cx{p.c, p.s};  // X e^{i theta} at the start
+    const double T0 = p.x - C.x_eq - Xe.im, T1 = p.v - C.w * Xe.re;
+    // Moduli by sqrt rather than hypot (a library call): an overflow only makes a bound infinite.
+    const double T1s = (T1 + C.sigma * T0) / C.wd, XAre = C.X.re + C.A;
+    amp = std::sqrt(T0 * T0 + T1s * T1s);
+    X = std::sqrt(C.X.re * C.X.re + C.X.im * C.X.im);
+    XA = std::sqrt(XAre * XAre + C.X.im * C.X.im);
+  }
+  double w0k = 1.0, wk = 1.0;
+  for (int k = 0; k < kJet; ++k) {
+    b.D[k] = amp * w0k + X * wk;
+    b.DA[k] = amp * w0k + XA * wk;
+    if (!(b.D[k] < kInf)) b.D[k] = kInf;  // NaN (undamped resonance) proves nothing
+    if (!(b.DA[k] < kInf)) b.DA[k] = kInf;
+    w0k *= C.w0;
+    wk *= C.w;
+  }
+  return b;
+}
 
 // Actuator derivatives x_a^(k) = A w^k sin(theta + k pi/2) and their bounds A w^k.
 inline void actuator_jet(const Model& M, double s, double c, Jet& j) {

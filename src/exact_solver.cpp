@@ -42,6 +42,7 @@ Outcome Case::ground_running(double t0, State s0) {
   const GroundSegment& seg = segs_.back();
   const Phase phase{true, true};
   Point p = seg.start();
+  const ModalBounds mb = modal_bounds(C_, p);
   Jet j;
   ground_derivatives(M, C_, p, j);
   PowerEnd e{p.t, {}};
@@ -56,7 +57,7 @@ Outcome Case::ground_running(double t0, State s0) {
     // D[kTaylor] over the horizon.
     double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
     for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
-    const Step sx = taylor_step(p.t, c, j.D[kTaylor] * kInvFactorial[kTaylor], H);
+    const Step sx = taylor_step(p.t, c, fmin_(j.D[kTaylor], mb.D[kTaylor]) * kInvFactorial[kTaylor], H);
     double h = sx.h;
     // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
     if (h < kStepFloor && !sx.newton) h = kStepFloor;
@@ -65,7 +66,7 @@ Outcome Case::ground_running(double t0, State s0) {
     // The node's bound on P_def^(kPower) holds up to the next node (with a margin for the
     // rounding of t_new - p.t).
     ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
-    nodes_.push_back(PowerNode{e, j.power_bound(M), si});
+    nodes_.push_back(PowerNode{e, j.power_bound(M, mb.D, mb.DA), si});
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
