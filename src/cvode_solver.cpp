@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "recorder.hpp"
 
@@ -56,7 +57,12 @@ int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexc
   dv[0] = yv[1];
   // In the air with the actuator running the integrated state is the centre of mass, whose
   // motion is ballistic: Adams integrates it exactly, so the flight costs only root checks.
-  dv[1] = s.cm_frame_ ? -s.model_->g : s.model_->accel(t, yv[0], yv[1], s.phase_);
+  if (s.cm_frame_) {
+    dv[1] = -s.model_->g;
+  } else {
+    if (s.phase_.running) s.forcing_angle(t);
+    dv[1] = s.model_->accel(yv[0], yv[1], s.phase_, s.trig_s_);
+  }
   // A non-finite derivative is recoverable: CVODE retries with a smaller step.
   return std::isfinite(dv[0]) && std::isfinite(dv[1]) ? 0 : 1;
 }
@@ -68,7 +74,7 @@ int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) no
   const Phase p = s.phase_;
   g[kContact] = x;
   g[kVelocity] = v;
-  g[kPower] = p.running ? s.model_->p_def_rate(t, x, v, p) : kInactive;
+  g[kPower] = p.running ? s.model_->p_def_rate(x, v, p, s.trig_s_, s.trig_c_) : kInactive;  // to_physical set them
   g[kEnergy] = p.ground && !p.running ? s.model_->energy(x, v) : kInactive;
   // A NaN guard could make the root search loop forever: fail the step instead.
   for (int i = 0; i < kRoots; ++i)
@@ -96,10 +102,20 @@ void CvodeSolver::on_error(int, const char*, const char* function, char* msg, vo
   }
 }
 
+void CvodeSolver::forcing_angle(double t) const {
+  if (t == trig_t_) return;
+  const double th = model_->w * t + model_->phi;
+  trig_t_ = t;
+  trig_s_ = std::sin(th);
+  trig_c_ = std::cos(th);
+}
+
 State CvodeSolver::to_physical(double t, const sunrealtype* y) const {
+  // Also leaves the forcing angle at t in trig_s_, trig_c_ while the actuator runs (roots reads it).
+  if (phase_.running) forcing_angle(t);
   if (!cm_frame_) return State{y[0], y[1]};
   const Model& M = *model_;
-  return State{y[0] - M.ma_m * M.xa(t, true), y[1] - M.ma_m * M.xa_dot(t, true)};
+  return State{y[0] - M.ma_m * (M.A * trig_s_), y[1] - M.ma_m * (M.A * M.w * trig_c_)};
 }
 
 State CvodeSolver::current(double t) const { return to_physical(t, N_VGetArrayPointer(y_.get())); }
@@ -168,6 +184,7 @@ void CvodeSolver::restart(double t, State s) {
 void CvodeSolver::run(const Model& model, JumpResult& out) {
   model_ = &model;
   error_.clear();
+  trig_t_ = std::numeric_limits<double>::quiet_NaN();  // another case: another angle
   Recorder rec(model, options_, out);
   const Model& M = model;
   t_limit_ = M.T + options_.time_after_stop;

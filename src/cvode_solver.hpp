@@ -33,6 +33,7 @@ class CvodeSolver {
 
   void restart(double t, State s);
   State to_physical(double t, const sunrealtype* y) const;
+  void forcing_angle(double t) const;
   State current(double t) const;
   State interpolate(double t);
   double locate_crossing(double t_root, bool upward);
@@ -54,6 +55,10 @@ class CvodeSolver {
   double t_limit_ = 0.0;
   double segment_start_ = 0.0;
   std::string error_;
+  // The forcing angle's sine and cosine at trig_t_ (NaN: none yet for this case). CVODE calls
+  // rhs and roots at one time several times over (the fixed-point iterations, the root check
+  // after a step), and one sine and cosine serve them all.
+  mutable double trig_t_ = 0.0, trig_s_ = 0.0, trig_c_ = 0.0;
 };
 
 }  // namespace liftoff::detail

@@ -50,7 +50,12 @@ struct Model {
   }
   /// x'' from Eq. 1 [m/s^2].
   double accel(double t, double x, double v, Phase p) const {
-    return -ma_m * xa_ddot(t, p.running) + f_ext(x, v, p.ground) / m;
+    return accel(x, v, p, p.running ? std::sin(w * t + phi) : 0.0);
+  }
+  /// x'' given the sine of the forcing angle w t + phi (ignored once stopped).
+  double accel(double x, double v, Phase p, double sin_th) const {
+    const double xa2 = p.running ? -A * w * w * sin_th : 0.0;
+    return -ma_m * xa2 + f_ext(x, v, p.ground) / m;
   }
   /// Centre-of-mass velocity v_cm = v + (m_a/m) x_a' [m/s].
   double v_cm(double t, double v, bool running) const { return v + ma_m * xa_dot(t, running); }
@@ -75,11 +80,11 @@ struct Model {
   }
   /// d P_def / dt [W/s], from x''' = d/dt of Eq. 1; its downward zeros are the maxima of P_def.
   double p_def_rate(double t, double x, double v, Phase p) const {
-    double s = 0.0, co = 0.0;
-    if (p.running) {
-      s = std::sin(w * t + phi);
-      co = std::cos(w * t + phi);
-    }
+    return p.running ? p_def_rate(x, v, p, std::sin(w * t + phi), std::cos(w * t + phi)) : p_def_rate(x, v, p, 0.0, 0.0);
+  }
+  /// d P_def / dt given the sine and cosine of the forcing angle (ignored once stopped).
+  double p_def_rate(double x, double v, Phase p, double sin_th, double cos_th) const {
+    const double s = p.running ? sin_th : 0.0, co = p.running ? cos_th : 0.0;
     const double xa1 = A * w * co, xa2 = -A * w * w * s, xa3 = -A * w * w * w * co;
     const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
     const double j = -ma_m * xa3 - (p.ground ? c_m * a + k_m * v : 0.0);
