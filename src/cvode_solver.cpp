@@ -15,6 +15,12 @@ namespace liftoff::detail {
 
 namespace {
 constexpr double kInactive = 1.0;  // value of a root slot that cannot fire in this phase
+// CVODE's root search tells signs apart by products (g_lo * g_mid < 0), which can underflow to
+// 0: the search then never ends (SUNDIALS 6.4.1, met with a subnormal amplitude, where v at an
+// apex came out as 7e-315). Subnormal root values are raised to the smallest normal number,
+// with their sign, which every ordinary partner keeps apart from 0; a search that still does not
+// end within this many root evaluations without a step fails the step instead.
+constexpr long kMaxRootSearch = 10000;
 }
 
 CvodeSolver::CvodeSolver(const SolverOptions& options) : options_(options) {
@@ -51,7 +57,8 @@ CvodeSolver::CvodeSolver(const SolverOptions& options) : options_(options) {
 }
 
 int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept {
-  const auto& s = *static_cast<CvodeSolver*>(self);
+  auto& s = *static_cast<CvodeSolver*>(self);
+  s.root_calls_ = 0;  // a step is being taken: any root search before it has ended
   const sunrealtype* yv = N_VGetArrayPointer(y);
   sunrealtype* dv = N_VGetArrayPointer(ydot);
   dv[0] = yv[1];
@@ -68,7 +75,7 @@ int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexc
 }
 
 int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) noexcept {
-  const auto& s = *static_cast<CvodeSolver*>(self);
+  auto& s = *static_cast<CvodeSolver*>(self);
   const State st = s.to_physical(t, N_VGetArrayPointer(y));
   const double x = st.x, v = st.v;
   const Phase p = s.phase_;
@@ -77,8 +84,18 @@ int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) no
   g[kPower] = p.running ? s.model_->p_def_rate(x, v, p, s.trig_s_, s.trig_c_) : kInactive;  // to_physical set them
   g[kEnergy] = p.ground && !p.running ? s.model_->energy(x, v) : kInactive;
   // A NaN guard could make the root search loop forever: fail the step instead.
-  for (int i = 0; i < kRoots; ++i)
+  for (int i = 0; i < kRoots; ++i) {
     if (!std::isfinite(g[i])) return -1;
+    if (g[i] != 0.0 && std::fabs(g[i]) < std::numeric_limits<double>::min())
+      g[i] = std::copysign(std::numeric_limits<double>::min(), g[i]);  // 0 stays a root
+  }
+  if (++s.root_calls_ > kMaxRootSearch) {
+    try {
+      s.error_ = "the root search did not end within " + std::to_string(kMaxRootSearch) + " evaluations";
+    } catch (...) {
+    }
+    return -1;
+  }
   return 0;
 }
 
@@ -97,7 +114,8 @@ void CvodeSolver::on_error(int, const char*, const char* function, char* msg, vo
   // Keep the message for the result's status instead of printing it from inside a sweep.
   try {
     auto& s = *static_cast<CvodeSolver*>(self);
-    s.error_ = std::string(function) + ": " + msg;
+    // After our own reason (a root search cut short), CVODE's message follows it.
+    s.error_ = (s.error_.empty() ? std::string() : s.error_ + "; ") + function + ": " + msg;
   } catch (...) {
   }
 }
@@ -159,6 +177,7 @@ void CvodeSolver::restart(double t, State s) {
   yv[0] = cm_frame_ ? s.x + M.ma_m * M.xa(t, true) : s.x;
   yv[1] = cm_frame_ ? s.v + M.ma_m * M.xa_dot(t, true) : s.v;
   sundials::check(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
+  root_calls_ = 0;
   // Exact ballistic steps would grow without bound; the guards x and v are sinusoids of
   // frequency f there, so a step of at most 1/16 of a period sees each of their crossings.
   // On the ground, one period of the spring bounds the step: it never binds at sane tolerances,

@@ -235,6 +235,29 @@ TEST_CASE("huge phases and cycle counts end in bounded time", "[hardening][fault
   }
 }
 
+// The fuzzer's input that hung CVODE's root search: at the apex the velocity root function was
+// a subnormal 7e-315 (the actuator term of a subnormal amplitude), and CVODE's sign test by
+// products (g_lo * g_mid < 0) underflowed to 0, so the search never ended.
+TEST_CASE("a subnormal amplitude at an apex ends in bounded time", "[hardening][faults]") {
+  RobotParams robot;
+  robot.g = 88473.6;
+  robot.e = 1.2207031250000001e-05;
+  SolverOptions options;
+  options.rtol = 0.00032768;
+  options.atol = 3.2768e-06;
+  options.max_steps = 5524;
+  options.max_events = 1437;
+  options.time_after_stop = 32768.0;
+  options.initial_state = State{-5.0223179465234207e-166, 819.2};
+  const Actuation act = test::drive(11.0, 1.0, 1.7888035636158737e-315);
+  const JumpResult cvode = run_bounded(OverflowRow{"subnormal amplitude", robot, act, options, ""}, Method::cvode);
+  const JumpResult exact = run_bounded(OverflowRow{"subnormal amplitude", robot, act, options, ""}, Method::exact);
+  CHECK(cvode.status == Status::ok);
+  CHECK(exact.status == Status::ok);
+  CHECK(cvode.n_flights == exact.n_flights);
+  CHECK(cvode.events.size() == exact.events.size());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Each fault inside a sweep whose other rows are normal.
 
