@@ -90,10 +90,7 @@ int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) no
       g[i] = std::copysign(std::numeric_limits<double>::min(), g[i]);  // 0 stays a root
   }
   if (++s.root_calls_ > kMaxRootSearch) {
-    try {
-      s.error_ = "the root search did not end within " + std::to_string(kMaxRootSearch) + " evaluations";
-    } catch (...) {
-    }
+    s.root_search_cut_ = true;
     return -1;
   }
   return 0;
@@ -114,8 +111,7 @@ void CvodeSolver::on_error(int, const char*, const char* function, char* msg, vo
   // Keep the message for the result's status instead of printing it from inside a sweep.
   try {
     auto& s = *static_cast<CvodeSolver*>(self);
-    // After our own reason (a root search cut short), CVODE's message follows it.
-    s.error_ = (s.error_.empty() ? std::string() : s.error_ + "; ") + function + ": " + msg;
+    s.error_ = std::string(function) + ": " + msg;
   } catch (...) {
   }
 }
@@ -203,6 +199,7 @@ void CvodeSolver::restart(double t, State s) {
 void CvodeSolver::run(const Model& model, JumpResult& out) {
   model_ = &model;
   error_.clear();
+  root_search_cut_ = false;
   trig_t_ = std::numeric_limits<double>::quiet_NaN();  // another case: another angle
   Recorder rec(model, options_, out);
   const Model& M = model;
@@ -272,7 +269,10 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       if (flag == CV_TOO_MUCH_WORK) {
         finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
       } else {
-        finish(Status::solver_failure, t, sundials::flag_name(flag) + ": " + error_);
+        const std::string cut = root_search_cut_ ? "the root search did not end within " +
+                                                         std::to_string(kMaxRootSearch) + " evaluations; "
+                                                   : "";
+        finish(Status::solver_failure, t, sundials::flag_name(flag) + ": " + cut + error_);
       }
       break;
     }

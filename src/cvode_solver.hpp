@@ -59,7 +59,8 @@ class CvodeSolver {
   // rhs and roots at one time several times over (the fixed-point iterations, the root check
   // after a step), and one sine and cosine serve them all.
   mutable double trig_t_ = 0.0, trig_s_ = 0.0, trig_c_ = 0.0;
-  long root_calls_ = 0;  // root evaluations since the last right-hand side (one root search)
+  long root_calls_ = 0;           // root evaluations since the last right-hand side (one root search)
+  bool root_search_cut_ = false;  // a root search ran past kMaxRootSearch and failed the step
 };
 
 }  // namespace liftoff::detail
