@@ -111,9 +111,11 @@ Outcome Case::air_running(double t0, State s0) {
       cx[k] = x[k] * kInvFactorial[k];
       cv[k] = sv * x[k + 1] * kInvFactorial[k];
     }
-    // The apex only matters before the touchdown step ends: a shorter horizon is cheaper.
-    const Step sx = taylor_step(p.t, cx, R_x, rest);
-    const Step svs = taylor_step(p.t, cv, R_v, fmin_(rest, sx.h));
+    // The v step first, over all that is left; the touchdown then only matters before it ends,
+    // and that shorter horizon spares the x model most of its subdivisions and polishing (2% of
+    // the instructions, measured).
+    const Step svs = taylor_step(p.t, cv, R_v, rest);
+    const Step sx = taylor_step(p.t, cx, R_x, fmin_(rest, svs.h));
     double h = fmin_(sx.h, svs.h);
     const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
     if (h < kStepFloor && !newton) h = kStepFloor;
