@@ -111,10 +111,11 @@ Outcome Case::air_running(double t0, State s0) {
       cx[k] = x[k] * kInvFactorial[k];
       cv[k] = sv * x[k + 1] * kInvFactorial[k];
     }
-    // The v step first, over all that is left; the touchdown then only matters before it ends,
-    // and that shorter horizon spares the x model most of its subdivisions and polishing (2% of
-    // the instructions, measured).
-    const Step svs = taylor_step(p.t, cv, R_v, rest);
+    // The v step first, over at most half a drive period (a degree-5 model of the sinusoid
+    // reaches no further, and a longer horizon only costs subdivisions); the touchdown then only
+    // matters before that step ends, and the shorter horizon spares the x model most of its
+    // subdivisions and polishing (together 3% of the instructions and 5% of the time, measured).
+    const Step svs = taylor_step(p.t, cv, R_v, fmin_(rest, 0.5 * kTwoPi / M.w));
     const Step sx = taylor_step(p.t, cx, R_x, fmin_(rest, svs.h));
     double h = fmin_(sx.h, svs.h);
     const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
