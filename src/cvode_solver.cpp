@@ -67,8 +67,8 @@ int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexc
   if (s.cm_frame_) {
     dv[1] = -s.model_->g;
   } else {
-    if (s.phase_.running) s.forcing_angle(t);
-    dv[1] = s.model_->accel(yv[0], yv[1], s.phase_, s.trig_s_);
+    if (s.phase_.running) s.angle_.at(*s.model_, t);
+    dv[1] = s.model_->accel(yv[0], yv[1], s.phase_, s.angle_.sin);
   }
   // A non-finite derivative is recoverable: CVODE retries with a smaller step.
   return std::isfinite(dv[0]) && std::isfinite(dv[1]) ? 0 : 1;
@@ -81,7 +81,7 @@ int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) no
   const Phase p = s.phase_;
   g[kContact] = x;
   g[kVelocity] = v;
-  g[kPower] = p.running ? s.model_->p_def_rate(x, v, p, s.trig_s_, s.trig_c_) : kInactive;  // to_physical set them
+  g[kPower] = p.running ? s.model_->p_def_rate(x, v, p, s.angle_.sin, s.angle_.cos) : kInactive;  // to_physical set it
   g[kEnergy] = p.ground && !p.running ? s.model_->energy(x, v) : kInactive;
   // A NaN guard could make the root search loop forever: fail the step instead.
   for (int i = 0; i < kRoots; ++i) {
@@ -116,20 +116,12 @@ void CvodeSolver::on_error(int, const char*, const char* function, char* msg, vo
   }
 }
 
-void CvodeSolver::forcing_angle(double t) const {
-  if (t == trig_t_) return;
-  const double th = model_->w * t + model_->phi;
-  trig_t_ = t;
-  trig_s_ = std::sin(th);
-  trig_c_ = std::cos(th);
-}
-
 State CvodeSolver::to_physical(double t, const sunrealtype* y) const {
-  // Also leaves the forcing angle at t in trig_s_, trig_c_ while the actuator runs (roots reads it).
-  if (phase_.running) forcing_angle(t);
+  // Also leaves the forcing angle at t in angle_ while the actuator runs (roots reads it).
+  if (phase_.running) angle_.at(*model_, t);
   if (!cm_frame_) return State{y[0], y[1]};
   const Model& M = *model_;
-  return State{y[0] - M.ma_m * (M.A * trig_s_), y[1] - M.ma_m * (M.A * M.w * trig_c_)};
+  return State{y[0] - M.ma_m * (M.A * angle_.sin), y[1] - M.ma_m * (M.A * M.w * angle_.cos)};
 }
 
 State CvodeSolver::current(double t) const { return to_physical(t, N_VGetArrayPointer(y_.get())); }
@@ -200,7 +192,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
   model_ = &model;
   error_.clear();
   root_search_cut_ = false;
-  trig_t_ = std::numeric_limits<double>::quiet_NaN();  // another case: another angle
+  angle_ = ForcingAngle{};  // another case: another angle
   Recorder rec(model, options_, out);
   const Model& M = model;
   t_limit_ = M.T + options_.time_after_stop;

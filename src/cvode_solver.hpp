@@ -33,7 +33,6 @@ class CvodeSolver {
 
   void restart(double t, State s);
   State to_physical(double t, const sunrealtype* y) const;
-  void forcing_angle(double t) const;
   State current(double t) const;
   State interpolate(double t);
   double locate_crossing(double t_root, bool upward);
@@ -55,10 +54,9 @@ class CvodeSolver {
   double t_limit_ = 0.0;
   double segment_start_ = 0.0;
   std::string error_;
-  // The forcing angle's sine and cosine at trig_t_ (NaN: none yet for this case). CVODE calls
-  // rhs and roots at one time several times over (the fixed-point iterations, the root check
-  // after a step), and one sine and cosine serve them all.
-  mutable double trig_t_ = 0.0, trig_s_ = 0.0, trig_c_ = 0.0;
+  // CVODE calls rhs and roots at one time several times over (the fixed-point iterations, the
+  // root check after a step), and one sine and cosine of the forcing angle serve them all.
+  mutable ForcingAngle angle_;
   long root_calls_ = 0;           // root evaluations since the last right-hand side (one root search)
   bool root_search_cut_ = false;  // a root search ran past kMaxRootSearch and failed the step
 };

@@ -2,6 +2,7 @@
 // Eq. 1 of the paper as plain functions of (t, x, v): the physics both solvers share.
 
 #include <cmath>
+#include <limits>
 
 #include "liftoff/actuation.hpp"
 #include "liftoff/result.hpp"
@@ -95,6 +96,24 @@ struct Model {
   double energy(double x, double v) const { return 0.5 * m * v * v + 0.5 * k * x * x + m * g * x; }
   /// Contact state of a state at the start of a case: on the ground unless above 0 or rising at 0.
   static bool starts_on_ground(State s) { return s.x < 0.0 || (s.x == 0.0 && s.v <= 0.0); }
+};
+
+/// The forcing angle's sine and cosine at one time (NaN: none yet), so that the several uses at
+/// one time (a solver's calls, an event's rows) share one evaluation.
+struct ForcingAngle {
+  double t = std::numeric_limits<double>::quiet_NaN(), sin = 0.0, cos = 0.0;
+  /// Takes the values at `time` from a caller that already has them.
+  void set(double time, double sin_th, double cos_th) {
+    t = time;
+    sin = sin_th;
+    cos = cos_th;
+  }
+  /// Makes the values those at `time`, evaluating them unless they already are.
+  void at(const Model& M, double time) {
+    if (time == t) return;
+    const double th = M.w * time + M.phi;
+    set(time, std::sin(th), std::cos(th));
+  }
 };
 
 }  // namespace liftoff::detail

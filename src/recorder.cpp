@@ -40,15 +40,9 @@ void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State
   if (next_sample_time() <= t) ++next_sample_;
 }
 
-void Recorder::forcing_angle_at(double t) {
-  if (t == trig_t_) return;
-  const double th = model_.w * t + model_.phi;
-  forcing_angle(t, std::sin(th), std::cos(th));
-}
-
 void Recorder::power_candidate(double t, State s, Phase p) {
-  if (p.running) forcing_angle_at(t);
-  const double power = model_.p_def(s.x, s.v, p, trig_s_, trig_c_);
+  if (p.running) angle_.at(model_, t);
+  const double power = model_.p_def(s.x, s.v, p, angle_.sin, angle_.cos);
   if (power > out_.peak_power) out_.peak_power = power;
 }
 
@@ -88,8 +82,8 @@ void Recorder::touchdown(double t, State before, State after, bool running) {
   out_.flights.back().t_touchdown = t;
   if (running) {
     // The collision is an impulse of the ground, not work of spring, damper or gravity.
-    forcing_angle_at(t);
-    const double xa_dot = model_.A * model_.w * trig_c_;
+    angle_.at(model_, t);
+    const double xa_dot = model_.A * model_.w * angle_.cos;
     const double vb = before.v + model_.ma_m * xa_dot, va = after.v + model_.ma_m * xa_dot;
     work_ -= 0.5 * model_.m * (va * va - vb * vb);
   }

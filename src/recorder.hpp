@@ -2,7 +2,6 @@
 // Turns a solver's events and samples into a JumpResult: flights, summary, trajectory rows.
 // Both solvers drive it, so every result field has one definition (MODEL.md's results table).
 
-#include <limits>
 
 #include "liftoff/result.hpp"
 #include "liftoff/simulate.hpp"
@@ -35,11 +34,7 @@ class Recorder {
   /// Gives the forcing angle's sine and cosine at t, for the events at t, when the solver already
   /// has them (the exact solver's closed forms do): the recorder then needs no sin or cos of its
   /// own there. Kept per time, so that it can never stand in for another time.
-  void forcing_angle(double t, double sin_th, double cos_th) {
-    trig_t_ = t;
-    trig_s_ = sin_th;
-    trig_c_ = cos_th;
-  }
+  void forcing_angle(double t, double sin_th, double cos_th) { angle_.set(t, sin_th, cos_th); }
 
   /// Number of hybrid events so far (lift-offs, touchdowns, apexes, stops).
   int events() const { return int(out_.events.size()); }
@@ -67,7 +62,6 @@ class Recorder {
  private:
   void add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa);
   void power_candidate(double t, State s, Phase p);
-  void forcing_angle_at(double t);
   void open_flight(double t, State s);
   void summarise();
 
@@ -79,8 +73,7 @@ class Recorder {
   long next_sample_ = 1;  // t = 0 is covered by the start event's rows
   bool stopped_ = false;  // the actuator-stop event has been recorded
   double work_ = 0.0;     // running sum for JumpResult::work
-  // The forcing angle's sine and cosine at trig_t_, shared by the rows of the events there.
-  double trig_t_ = std::numeric_limits<double>::quiet_NaN(), trig_s_ = 0.0, trig_c_ = 0.0;
+  ForcingAngle angle_;  // shared by the rows of the events at its time
 };
 
 }  // namespace liftoff::detail
