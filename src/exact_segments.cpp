@@ -25,6 +25,8 @@ GroundConstants::GroundConstants(const Model& M)
     if (d1.re != 0.0 || d1.im != 0.0) inv_d1 = inverse(d1);
     inv_d2 = inverse(Cx{sigma, w + wd});  // i w - conj(lambda): never small
     inv_2iwd = inverse(Cx{0.0, 2.0 * wd});
+    modal = std::sqrt(d1.re * d1.re + d1.im * d1.im) >= 0.1 * w0;
+    inv_wd = 1.0 / wd;
   }
   X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
 }

@@ -39,6 +39,12 @@ struct GroundConstants {
   // heavier damping and for the modal bounds (not finite at undamped resonance).
   Cx X{0, 0};
   double A;  // the actuator's amplitude
+  // Light damping away from resonance (|i w - lambda| >= w0 / 10): the driven segments take the
+  // modal form, two complex exponentials with coefficients fixed per segment. Nearer resonance
+  // the two grow as 1 / |i w - lambda| and cancel, and forced_light's divided differences keep
+  // the digits instead.
+  bool modal = false;
+  double inv_wd = 0.0;
 
   /// Classifies the damping regime and precomputes the constants it needs.
   explicit GroundConstants(const Model& M);
@@ -87,6 +93,17 @@ class GroundSegment {
       us0_ = Xe.im;
       vs0_ = C.w * Xe.re;
     }
+    if (running_ && C.modal) {
+      // u = Im[P e^{i w tau}] + Im[Q e^{lambda tau}]: the steady state P = X e^{i theta0}, and the
+      // free response Q that matches the initial state, Im[P + Q] = u0 and Im[i w P + lambda Q]
+      // = v0. Q taken from the rounded P keeps the start exact, so that P's rounding only enters
+      // as delta P (e^{i w tau} - e^{lambda tau}), small near the start.
+      P_ = C.X * eth0_;
+      Q_.im = u0_ - P_.im;
+      Q_.re = (v0_ - C.w * P_.re + C.sigma * Q_.im) * C.inv_wd;
+      Pv_ = Cx{-C.w * P_.im, C.w * P_.re};
+      Qv_ = Cx{-C.sigma * Q_.re - C.wd * Q_.im, v0_ - C.w * P_.re};
+    }
   }
 
   /// The state at t >= t0, with the forcing angle's sine and cosine.
@@ -99,6 +116,14 @@ class GroundSegment {
     double EC = 0.0, ES = 0.0;
     C.homogeneous(tau, el, EC, ES);
     Point p{t, 0, 0, eth0_.im, eth0_.re};
+    if (running_ && C.modal) {
+      const Cx ew = expi(C.w * tau), eth = eth0_ * ew;
+      p.s = eth.im;
+      p.c = eth.re;
+      p.x = C.x_eq + (im_mul(P_, ew) + im_mul(Q_, el));
+      p.v = im_mul(Pv_, ew) + im_mul(Qv_, el);
+      return p;
+    }
     double u0 = u0_, v0 = v0_, uf = 0.0, vf = 0.0;
     if (running_) {
       const Cx ew = expi(C.w * tau);
@@ -150,6 +175,7 @@ class GroundSegment {
   bool running_;
   Cx eth0_{1.0, 0.0};
   double us0_ = 0.0, vs0_ = 0.0;
+  Cx P_{0, 0}, Q_{0, 0}, Pv_{0, 0}, Qv_{0, 0};  // the modal form's coefficients (C.modal)
 };
 
 // One airborne segment with the actuator running: ballistic plus the actuator's reaction.
