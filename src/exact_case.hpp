@@ -36,6 +36,13 @@ struct PowerNode {
   int seg;
 };
 
+// A tracked function of the air (x, or v with its sign), its first three derivatives at a point,
+// and whether the point is past its root.
+struct AirTrack {
+  double f, d1, d2, d3;
+  bool past;
+};
+
 // One case: the event loop of CvodeSolver::run, on closed-form segments.
 class Case {
  public:
@@ -60,6 +67,8 @@ class Case {
   void refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B, int depth);
   void polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B);
   bool lift_off(double t, State s, Phase& phase);
+  template <class G>
+  bool air_root(const AirSegment& seg, Point lo, Point hi, G&& g, Point& out);
   template <class F>
   double polish_increasing(double lo, double hi, F&& f);
   template <class F>

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "exact_case.hpp"
 #include "exact_segments.hpp"
@@ -14,8 +15,9 @@ long g_exact_evals = 0;  // closed-form evaluations, for profiling builds only
 }
 #endif
 
-// The event loop itself: the running ground and air segments step by the safe steps of
-// exact_steps.hpp; after the stop, the free ground segment resolves through its velocity zeros.
+// The event loop itself: the running ground segments step by the safe steps of exact_steps.hpp;
+// the air segments split into monotone pieces at closed-form critical points; after the stop,
+// the free ground segment resolves through its velocity zeros.
 
 namespace liftoff::detail::exact {
 
@@ -83,68 +85,181 @@ Outcome Case::ground_running(double t0, State s0) {
   }
 }
 
+// In the air x'' = -g + K sin(theta), K = (m_a/m) A w^2: v' vanishes only where sin(theta) =
+// g / K, in closed form, so v is monotone between those times (its knots), and x between the
+// zeros of v. Each event is then the one root of a monotone function on a known bracket: no
+// crossing can hide, with no Taylor model and no bound at all.
+namespace {
+
+// The knots of v in the air: the angles theta = pi j + (j even ? alpha : -alpha), alpha = asin(g /
+// K), where v' = 0 (none for K <= g: v' <= 0 throughout, v monotone).
+class AirKnots {
+ public:
+  AirKnots(const Model& M, double t0) : M_(M) {
+    const double K = M.ma_m * M.A * M.w * M.w;
+    if (!(K > M.g)) return;
+    alpha_ = std::asin(M.g / K);
+    // The first knot after t0, from below: floor leaves at most two to skip. Past 2^53 half-turns
+    // a double no longer resolves the angle, and there are no knots to find.
+    j_ = std::floor((M.w * t0 + M.phi) / M_PI) - 1.0;
+    even_ = std::fmod(j_, 2.0) == 0.0;
+    for (int i = 0; i < 4 && time() <= t0; ++i) step();
+    if (!(time() > t0)) alpha_ = kInf;
+  }
+  /// The next knot's time (infinite when there is none).
+  double time() const {
+    if (!(alpha_ < kInf)) return kInf;
+    const double psi = M_PI * j_ + (even_ ? alpha_ : -alpha_);
+    return (psi - M_.phi) / M_.w;
+  }
+  void advance() {
+    const double t = time();
+    step();
+    if (!(time() > t)) alpha_ = kInf;  // unresolved, as above
+  }
+
+ private:
+  void step() {
+    j_ += 1.0;
+    even_ = !even_;
+  }
+
+  const Model& M_;
+  double alpha_ = kInf, j_ = 0.0;  // alpha_ infinite: no (more) knots
+  bool even_ = true;               // j_ even
+};
+
+}  // namespace
+
+template <class G>
+bool Case::air_root(const AirSegment& seg, Point lo, Point hi, G&& g, Point& out) {
+  // The first point found past the root of a function f monotone on [lo, hi], f(lo) on the near
+  // side (f >= 0) and hi past it (g gives f, f', f'', f''' at a point and whether it is past).
+  // Halley's method, kept inside the bracket, from the root of the quadratic model at the end
+  // nearer to it. Each step's leftover error is estimated from the derivatives: once
+  // it is below round-off the next point is placed just past the root, and that is the last.
+  // False: max_steps ran out (out = lo).
+  AirTrack fl = g(lo), fh = g(hi);
+  bool last = fl.f == 0.0;  // at the root already: the next point, just beyond it, is the last
+  double t = last ? lo.t + 2e-16 * fmax_(1.0, lo.t) : kInf;
+  if (!last) {
+    // f + f' s + f'' s^2 / 2 = 0 from each end, the root nearest it on the bracket's side: the
+    // nearer of the two (the sinusoid's Taylor terms fall off only over distances below 1 / w).
+    double best = kInf;
+    for (const auto& [e, te, dir] : {std::tuple{fl, lo.t, 1.0}, std::tuple{fh, hi.t, -1.0}}) {
+      const double disc = e.d1 * e.d1 - 2.0 * e.f * e.d2;
+      if (!(disc >= 0.0)) continue;
+      const double q = -0.5 * (e.d1 + std::copysign(std::sqrt(disc), e.d1));
+      for (const double r : {e.d2 != 0.0 ? q / (0.5 * e.d2) : kInf, q != 0.0 ? e.f / q : kInf}) {
+        if (r * dir >= 0.0 && std::fabs(r) < best) {
+          best = std::fabs(r);
+          t = te + r;
+        }
+      }
+    }
+  }
+  for (int i = 0; i < 100; ++i) {
+    if (hi.t - lo.t <= 4e-16 * fmax_(1.0, hi.t)) break;
+    if (!(t > lo.t && t < hi.t)) t = lo.t + (hi.t - lo.t) * (fl.f / (fl.f - fh.f));  // regula falsi
+    if (!(t > lo.t && t < hi.t)) t = 0.5 * (lo.t + hi.t);
+    if (over_steps()) {
+      out = lo;
+      return false;
+    }
+    const Point q = seg.at(t);
+    const AirTrack e = g(q);
+    if (e.past) {
+      hi = q;
+      fh = e;
+    } else {
+      lo = q;
+      fl = e;
+    }
+    if (last && e.past) break;
+    // Halley's step, or Newton's where the correction is large, and the error it leaves: about
+    // |f''^2 / (4 f'^2) - f''' / (6 f')| |step|^3 (Newton's: |f'' / (2 f')| step^2), taken 4 x.
+    const double r2 = e.d2 / e.d1, newton = -e.f / e.d1, den = 1.0 + 0.5 * newton * r2;
+    const bool halley = den > 0.5 && den < 2.0;
+    const double step = halley ? newton / den : newton, as = std::fabs(step);
+    const double left = halley ? 4.0 * std::fabs(0.25 * r2 * r2 - e.d3 / (6.0 * e.d1)) * as * as * as : 2.0 * std::fabs(r2) * as * as;
+    const double tol = 2e-16 * fmax_(1.0, q.t);
+    if (e.past && as + left <= 2.0 * tol) break;  // already within round-off past the root
+    last = left <= tol || e.f == 0.0;
+    t = q.t + step + (last ? left + tol : 0.0);
+    if (last && !(t < hi.t)) break;  // hi is then past the root by less than that
+  }
+  out = hi;
+  return true;
+}
+
 Outcome Case::air_running(double t0, State s0) {
+  // The walk: from knot to knot of v (or to the stop); where v changes sign in between, its root
+  // (an apex when v falls) splits the interval, and x, monotone on each part, is checked for the
+  // touchdown at its end. A touchdown and an apex at the same root: the touchdown first, as in
+  // CVODE (the part before the root is checked first).
   const Model& M = M_;
   const AirSegment seg(M, t0, s0);
   const Phase phase{false, true};
-  // In the air x^(k) = -(m_a/m) x_a^(k) for k >= 3: |x^(kTaylor)| <= (m_a/m) A w^kTaylor, and
-  // |v^(kTaylor)| that times w.
-  double bn = M.ma_m * M.A;
-  for (int k = 0; k < kTaylor; ++k) bn *= M.w;
-  const double w2 = M.w * M.w, R_x = bn * kInvFactorial[kTaylor], R_v = bn * M.w * kInvFactorial[kTaylor];
-  Point p = seg.start();
-  Outcome o{End::stop, M.T, p.state()};
+  const double K = M.ma_m * M.A * M.w * M.w, K3 = K * M.w;
+  const auto x_track = [&](const Point& q) { return AirTrack{q.x, q.v, K * q.s - M.g, K3 * q.c, q.x < 0.0}; };
+  Point a = seg.start();
+  // The direction of v at the start (v = 0 at a restart: that of x'').
+  bool rising = a.v > 0.0 || (a.v == 0.0 && K * a.s - M.g > 0.0);
+  Outcome o{End::stop, M.T, a.state()};
+  AirKnots knots(M, t0);
+  const auto touchdown = [&](const Point& p, const Point& q) {
+    // x monotone on [p, q], x(p) >= 0: a touchdown in (p, q] when x(q) < 0.
+    if (!(q.x < 0.0)) return false;
+    Point r;
+    if (!air_root(seg, p, q, x_track, r)) {
+      o = Outcome{End::step_limit, r.t, r.state()};
+      return true;
+    }
+    sample_before(rec_, r.t, phase, seg);
+    rec_.forcing_angle(r.t, r.s, r.c);  // for the event's rows
+    o = Outcome{End::touchdown, r.t, State{0.0, r.v}};
+    return true;
+  };
   while (true) {
-    const double rest = M.T - p.t;
-    double x[kTaylor + 1] = {p.x, p.v};
-    const double sk[4] = {p.s, p.c, -p.s, -p.c};
-    double awk = M.ma_m * M.A * w2;
-    for (int k = 2; k <= kTaylor; ++k) {
-      x[k] = -awk * sk[k % 4];
-      awk *= M.w;
-    }
-    x[2] -= M.g;
-    // Touchdown: the safe side is x > 0. Apexes: zeros of v (both ways, only downward ones count).
-    const double sv = (p.v > 0.0 || (p.v == 0.0 && x[2] > 0.0)) ? 1.0 : -1.0;
-    double cx[kTaylor], cv[kTaylor];
-    for (int k = 0; k < kTaylor; ++k) {
-      cx[k] = x[k] * kInvFactorial[k];
-      cv[k] = sv * x[k + 1] * kInvFactorial[k];
-    }
-    // The v step first, over at most half a drive period (a degree-5 model of the sinusoid
-    // reaches no further, and a longer horizon only costs subdivisions); the touchdown then only
-    // matters before that step ends, and the shorter horizon spares the x model most of its
-    // subdivisions and polishing (together 3% of the instructions and 5% of the time, measured).
-    const Step svs = taylor_step(p.t, cv, R_v, fmin_(rest, 0.5 * kTwoPi / M.w));
-    const Step sx = taylor_step(p.t, cx, R_x, fmin_(rest, svs.h));
-    double h = fmin_(sx.h, svs.h);
-    const bool newton = (h == sx.h && sx.newton) || (h == svs.h && svs.newton);
-    if (h < kStepFloor && !newton) h = kStepFloor;
-    h = fmin_(h, rest);
-    const double t_new = h >= rest ? M.T : p.t + h;
+    const double tk = knots.time(), tb = tk < M.T ? tk : M.T;
     if (over_steps()) {
-      o = Outcome{End::step_limit, p.t, p.state()};
+      o = Outcome{End::step_limit, a.t, a.state()};
       break;
     }
-    const Point q = seg.at(t_new);
-    sample_before(rec_, t_new, phase, seg);
-    rec_.forcing_angle(q.t, q.s, q.c);  // for an event's rows
-    if (q.x < 0.0) {  // a touchdown takes precedence over an apex at the same root, as in CVODE
-      o = Outcome{End::touchdown, q.t, State{0.0, q.v}};
-      break;
-    }
-    if (sv > 0.0 && q.v <= 0.0) {
-      rec_.apex(q.t, q.state(), phase);
-      if (rec_.events() > o_.max_events) {
-        o = Outcome{End::event_limit, q.t, q.state()};
+    const Point b = seg.at(tb);
+    if (rising ? b.v <= 0.0 : b.v >= 0.0) {
+      // v crosses 0 in (a, b]: its root r splits [a, b] into two monotone parts of x.
+      const double sg = rising ? 1.0 : -1.0;
+      const auto v_track = [&](const Point& q) {
+        return AirTrack{sg * q.v, sg * (K * q.s - M.g), sg * K3 * q.c, -sg * K3 * M.w * q.s, rising ? q.v <= 0.0 : q.v >= 0.0};
+      };
+      Point r;
+      if (!air_root(seg, a, b, v_track, r)) {
+        o = Outcome{End::step_limit, r.t, r.state()};
         break;
       }
+      if (touchdown(a, r)) break;
+      if (rising) {
+        sample_before(rec_, r.t, phase, seg);
+        rec_.forcing_angle(r.t, r.s, r.c);
+        rec_.apex(r.t, r.state(), phase);
+        if (rec_.events() > o_.max_events) {
+          o = Outcome{End::event_limit, r.t, r.state()};
+          break;
+        }
+      }
+      rising = !rising;
+      a = r;
     }
-    if (t_new == M.T) {
-      o = Outcome{End::stop, M.T, q.state()};
+    if (touchdown(a, b)) break;
+    if (tb == M.T) {
+      sample_before(rec_, M.T, phase, seg);
+      rec_.forcing_angle(b.t, b.s, b.c);  // for the stop's rows
+      o = Outcome{End::stop, M.T, b.state()};
       break;
     }
-    p = q;
+    a = b;
+    knots.advance();
   }
   air_power_maxima(seg, t0, o.t);
   return o;

@@ -6,19 +6,20 @@
 
 #include "exact_math.hpp"
 
-// Root isolation, in brief. Every tracked function f (-x on the ground, x and v in the air) is
-// known at a point to order 5 from the closed forms (Eq. 1 differentiated), with a bound on its
-// sixth derivative over the coming horizon (a Gronwall bound on the ground, the actuator's
-// amplitude in the air). So f lies between L = p - R s^6 and U = p + R s^6, p its Taylor
-// polynomial, and f keeps its sign wherever L does. How far L stays positive is decided on the
-// polynomial alone (Bernstein coefficients, Descartes' rule of signs), which costs no evaluation
-// of f: a step ends there. Such steps land within the width of [L, U] of a transversal root, and
-// the next one brackets it between the roots of L and U to round-off; once that bracket is
-// narrower than kNewtonTol, the step goes just past the root of U, where f has changed sign, and
-// that is the event. No crossing can hide inside a step.
+// Root isolation, in brief. The tracked function f (-x on a running ground segment; the air
+// has closed-form critical points instead, exact_solver.cpp) is known at a point to order 5
+// from the closed forms (Eq. 1 differentiated), with a bound on its sixth derivative over the
+// coming horizon (Gronwall's, capped by the segment's modal bound). So f lies between
+// L = p - R s^6 and U = p + R s^6, p its Taylor polynomial, and f keeps its sign wherever L
+// does. How far L stays positive is decided on the polynomial alone (Bernstein coefficients,
+// Descartes' rule of signs), which costs no evaluation of f: a step ends there. Such steps land
+// within the width of [L, U] of a transversal root, and the next one brackets it between the
+// roots of L and U to round-off; once that bracket is narrower than kNewtonTol, the step goes
+// just past the root of U, where f has changed sign, and that is the event. No crossing can
+// hide inside a step.
 //
 // Grazing rule. A crossing is reported when f is found strictly on the other side of 0 (x > 0
-// on the ground, x < 0 in the air) at an evaluated point, as in the CVODE path: a tangency that
+// on the ground; x < 0 in the air) at an evaluated point, as in the CVODE path: a tangency that
 // touches 0.0 and turns back is not a crossing, while a step that lands exactly on 0.0 with f
 // heading across is followed by one of a few ulps (taylor_step). Steps never go below
 // kStepFloor = 1e-14 s, so an excursion across 0 that lasts less than that (at most

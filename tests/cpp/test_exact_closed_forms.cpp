@@ -174,3 +174,52 @@ TEST_CASE("the first lift-off time is the root of the ground closed form to 1e-1
   INFO("worst |x| / v = " << worst << " s over " << checked << " lift-offs");
   CHECK(checked > 3000);
 }
+
+TEST_CASE("touchdowns and apexes while the actuator runs are the roots of the air closed form to 1e-15 s",
+          "[exact][events]") {
+  // In the air x(t) = v0 tau - g tau^2 / 2 - (m_a/m) (x_a(t) - x_a(t0) - x_a'(t0) tau), tau = t - t0,
+  // from the lift-off (t0, x = 0, v0): evaluated here in long double from the reported lift-off.
+  // A touchdown must sit on a root of x and the highest point of the flight on a root of v, to
+  // within the time the solver allows itself past a root (a few 1e-16 s) times the slope there.
+  // Amplitudes up to 8 mm give stutter flights with several apexes and low, slow ones.
+  using LD = long double;
+  const RobotParams robot;
+  const LD ma_m = LD(robot.m_a) / robot.mass(), g = robot.g;
+  int touchdowns = 0, apexes = 0;
+  double worst_td = 0.0, worst_apex = 0.0;
+  for (const double A : {0.004, 0.008}) {
+    for (int i = 0; i < 112; i += 3) {
+      for (int j = 0; j < 60; j += 2) {
+        const double f = paper_frequency(i), phi = paper_phase(j);
+        const JumpResult r = simulate(robot, drive(f, phi, A), exact_options());
+        const LD w = 2 * LD(M_PI) * f, T = 1 / LD(f);
+        for (const Flight& fl : r.flights) {
+          if (!(fl.t_touchdown < T)) continue;  // the flight ended after the stop: ballistic
+          const LD t0 = fl.t_liftoff, v0 = fl.v_takeoff, th0 = w * t0 + LD(phi);
+          const auto xv = [&](LD t, LD& x, LD& v) {
+            const LD tau = t - t0, th = w * t + LD(phi);
+            x = v0 * tau - g * tau * tau / 2 - ma_m * A * (std::sin(th) - std::sin(th0) - w * std::cos(th0) * tau);
+            v = v0 - g * tau - ma_m * A * w * (std::cos(th) - std::cos(th0));
+          };
+          LD x, v;
+          xv(fl.t_touchdown, x, v);
+          INFO("f = " << f << ", phi = " << phi << ", A = " << A << ": x(t_touchdown) = " << double(x) << " m, v = " << double(v));
+          CHECK(std::fabs(double(x)) <= 1e-15 * std::fabs(double(v)) + 1e-18);
+          worst_td = std::max(worst_td, double(std::fabs(x) / std::fabs(v)));
+          ++touchdowns;
+          xv(fl.t_apex, x, v);
+          const LD a = -g + ma_m * A * w * w * std::sin(w * LD(fl.t_apex) + LD(phi));
+          INFO("apex at " << fl.t_apex << ": v = " << double(v) << " m/s, x'' = " << double(a));
+          CHECK(std::fabs(double(v)) <= 1e-15 * std::fabs(double(a)) + 1e-18);
+          CHECK(fl.apex == Approx(double(x)).epsilon(1e-14));
+          worst_apex = std::max(worst_apex, double(std::fabs(v) / std::fabs(a)));
+          ++apexes;
+        }
+      }
+    }
+  }
+  INFO("worst |x| / |v| at touchdowns " << worst_td << " s over " << touchdowns << ", worst |v| / |x''| at apexes "
+                                        << worst_apex << " s over " << apexes);
+  CHECK(touchdowns > 200);
+  CHECK(worst_td < 1e-15);
+}
