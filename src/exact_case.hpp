@@ -48,7 +48,8 @@ class Case {
  public:
   Case(const Model& M, const SolverOptions& o, JumpResult& out)
       : M_(M), o_(o), out_(out), rec_(M, o, out), C_(M), t_limit_(M.T + o.time_after_stop),
-        // The Gronwall bounds grow with the horizon: a quarter of the faster period keeps them tight.
+        // A quarter of the faster period: about the reach of the degree-5 Taylor models (and
+        // Gronwall's bounds, where used, grow with the horizon). 0.2 and 0.35 were slower.
         h_cap_(0.25 * kTwoPi / fmax_(M.w, std::sqrt(M.k_m))) {}
 
   /// Runs the case from the start impulse to its end.

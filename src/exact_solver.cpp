@@ -44,31 +44,46 @@ Outcome Case::ground_running(double t0, State s0) {
   const GroundSegment& seg = segs_.back();
   const Phase phase{true, true};
   Point p = seg.start();
-  const ModalBounds mb = modal_bounds(C_, p);
   Jet j;
   ground_derivatives(M, C_, p, j);
   PowerEnd e{p.t, {}};
   j.power(M, e.P);
+  // Where the segment has its modal form (zeta < 1 off undamped resonance), its modal bounds
+  // hold over all of it: they serve every step, and the P_def^(kPower) bound is one number.
+  // Elsewhere each step takes Gronwall's bounds for its own horizon.
+  const ModalBounds mb = modal_bounds(C_, p);
+  const bool modal = mb.D[kTaylor] < kInf;
+  double B_modal = kInf;
+  if (modal) {
+    for (int k = 0; k < kJet; ++k) j.D[k] = mb.D[k];
+    B_modal = j.power_bound(M, mb.D, mb.DA);
+  }
   while (true) {
     const double rest = M.T - p.t;
     const double H = fmin_(h_cap_, rest);
     double Y[kNorms];
-    ground_norms(C_, j, Y);
-    ground_bounds(C_, Y, H, j);
+    if (!modal) {
+      ground_norms(C_, j, Y);
+      ground_bounds(C_, Y, H, j);
+    }
     // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(kTaylor)| <=
     // D[kTaylor] over the horizon.
     double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
     for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
-    const Step sx = taylor_step(p.t, c, fmin_(j.D[kTaylor], mb.D[kTaylor]) * kInvFactorial[kTaylor], H);
+    const Step sx = taylor_step(p.t, c, j.D[kTaylor] * kInvFactorial[kTaylor], H);
     double h = sx.h;
     // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
     if (h < kStepFloor && !sx.newton) h = kStepFloor;
     h = fmin_(h, rest);
     const double t_new = h >= rest ? M.T : p.t + h;
-    // The node's bound on P_def^(kPower) holds up to the next node (with a margin for the
-    // rounding of t_new - p.t).
-    ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
-    nodes_.push_back(PowerNode{e, j.power_bound(M, mb.D, mb.DA), si});
+    // The node's bound on P_def^(kPower) holds up to the next node (Gronwall's with a margin for
+    // the rounding of t_new - p.t).
+    double B = B_modal;
+    if (!modal) {
+      ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
+      B = j.power_bound(M);
+    }
+    nodes_.push_back(PowerNode{e, B, si});
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);

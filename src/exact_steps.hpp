@@ -9,7 +9,7 @@
 // Root isolation, in brief. The tracked function f (-x on a running ground segment; the air
 // has closed-form critical points instead, exact_solver.cpp) is known at a point to order 5
 // from the closed forms (Eq. 1 differentiated), with a bound on its sixth derivative over the
-// coming horizon (Gronwall's, capped by the segment's modal bound). So f lies between
+// coming horizon (the segment's modal bound, or Gronwall's for the horizon). So f lies between
 // L = p - R s^6 and U = p + R s^6, p its Taylor polynomial, and f keeps its sign wherever L
 // does. How far L stays positive is decided on the polynomial alone (Bernstein coefficients,
 // Descartes' rule of signs), which costs no evaluation of f: a step ends there. Such steps land
