@@ -1,8 +1,10 @@
 #pragma once
 // Small numeric kernels of the exact solver, inline because every closed-form evaluation uses
-// them: NaN-aware fmax/fmin, minimal complex arithmetic, e^{ix} and phi1.
+// them: NaN-aware fmax/fmin, minimal complex arithmetic, e^{ix}, e^x and phi1.
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace liftoff::detail::exact {
@@ -56,6 +58,32 @@ inline Cx expi(double x) {
     default: return {sn, -cs};
   }
 }
+// e^x, inlined: x = n ln2 + r with ln2 in two parts (the first with 32 trailing zero bits, so
+// that n ln2_hi is exact), |r| <= ln2 / 2, e^r by its Taylor series to degree 13 (the first term
+// left out is below 5e-18 relative) and 2^n from its bits; within about an ulp of the
+// library's. The library for |x| >= 708, where 2^n leaves the normal range, and non-finite x.
+inline double exp_(double x) {
+  if (!(std::fabs(x) < 708.0)) return std::exp(x);
+  const double n = (x * 1.44269504088896338700 + 6755399441055744.0) - 6755399441055744.0;
+  const double r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  // 1 + (r + r^2 (1/2 + r/6 + ... + r^11/13!)): the sum's large terms added last, exactly as
+  // far as they go, and the polynomial (Estrin's scheme: pairs, then r^2, r^4, r^8) only
+  // contributes its rounding times r^2.
+  constexpr double c[12] = {1.0 / 2,       1.0 / 6,        1.0 / 24,        1.0 / 120,
+                            1.0 / 720,     1.0 / 5040,     1.0 / 40320,     1.0 / 362880,
+                            1.0 / 3628800, 1.0 / 39916800, 1.0 / 479001600, 1.0 / 6227020800.0};
+  const double p01 = c[0] + c[1] * r, p23 = c[2] + c[3] * r, p45 = c[4] + c[5] * r, p67 = c[6] + c[7] * r;
+  const double p89 = c[8] + c[9] * r, pab = c[10] + c[11] * r;
+  const double q0 = p01 + r2 * p23, q1 = p45 + r2 * p67, q2 = p89 + r2 * pab;
+  const double tail = (q0 + r4 * q1) + r8 * q2;
+  const double er = 1.0 + (r + r2 * tail);
+  const std::uint64_t bits = static_cast<std::uint64_t>(static_cast<std::int64_t>(n) + 1023) << 52;
+  double scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return er * scale;
+}
+
 // Imaginary part of a product, without forming the real part.
 inline double im_mul(Cx a, Cx b) { return a.re * b.im + a.im * b.re; }
 

@@ -58,7 +58,7 @@ struct GroundConstants {
         ES = el.im / wd;  // sin is relatively accurate, so ES stays accurate as wd -> 0
         return;
       case Regime::critical: {
-        const double e = std::exp(-sigma * tau);
+        const double e = exp_(-sigma * tau);
         EC = e;
         ES = tau * e;
         return;
@@ -66,13 +66,13 @@ struct GroundConstants {
       case Regime::over: {
         const double kt = kappa * tau;
         if (kt < 1.0) {
-          const double e = std::exp(-sigma * tau);
+          const double e = exp_(-sigma * tau);
           EC = e * std::cosh(kt);
           ES = e * std::sinh(kt) / kappa;
         } else {
           // Split the growing and decaying modes so that cosh cannot overflow; sigma - kappa is
           // formed as w0^2 / (sigma + kappa) to avoid cancellation.
-          const double p = std::exp(-w0sq / (sigma + kappa) * tau), q = std::exp(-(sigma + kappa) * tau);
+          const double p = exp_(-w0sq / (sigma + kappa) * tau), q = exp_(-(sigma + kappa) * tau);
           EC = 0.5 * (p + q);
           ES = 0.5 * (p - q) / kappa;
         }
@@ -112,7 +112,7 @@ class GroundSegment {
     const GroundConstants& C = C_;
     const double tau = t - t0_;
     Cx el{0, 0};
-    if (C.regime == Regime::light || C.regime == Regime::under) el = std::exp(-C.sigma * tau) * expi(C.wd * tau);
+    if (C.regime == Regime::light || C.regime == Regime::under) el = exp_(-C.sigma * tau) * expi(C.wd * tau);
     double EC = 0.0, ES = 0.0;
     C.homogeneous(tau, el, EC, ES);
     Point p{t, 0, 0, eth0_.im, eth0_.re};
