@@ -223,3 +223,43 @@ TEST_CASE("touchdowns and apexes while the actuator runs are the roots of the ai
   CHECK(touchdowns > 200);
   CHECK(worst_td < 1e-15);
 }
+
+TEST_CASE("a long driven flight reports every downward zero of v as an apex at its root (dense scan)",
+          "[exact][events]") {
+  // Under weak gravity a strong actuator (K = (m_a/m) A w^2 ~ 270 g) makes v oscillate through
+  // zero twice a cycle (once downward) while the robot stays aloft: the air walk must split the
+  // flight at all of v's closed-form knots. Reference: the downward zeros of the long-double
+  // closed form v(t) = v0 - g t - (m_a/m) A w (cos(w t + phi) - cos(phi)), found by a dense
+  // scan and bisection, independently of the solver.
+  using LD = long double;
+  RobotParams robot;
+  robot.g = 0.1;
+  SolverOptions o = exact_options();
+  o.initial_state = State{0.05, 0.0};
+  const double f = 10.0, A = 0.008, N = 4.0;
+  const LD ma_m = LD(robot.m_a) / robot.mass(), w = 2 * LD(M_PI) * f, T = N / LD(f), g = robot.g;
+  for (const double phi : {0.0, 1.0, M_PI / 2, 2.5, M_PI, 4.0, 1.5 * M_PI, 5.5}) {
+    const JumpResult r = simulate(robot, drive(f, phi, A, N), o);
+    const LD v0 = -ma_m * A * w * std::cos(LD(phi));  // after the start impulse
+    const auto v = [&](LD t) { return v0 - g * t - ma_m * A * w * (std::cos(w * t + LD(phi)) - std::cos(LD(phi))); };
+    std::vector<double> roots;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+      LD a = T * i / n, b = T * (i + 1) / n;
+      if (!(v(a) > 0 && v(b) <= 0)) continue;
+      for (int k = 0; k < 80; ++k) {
+        const LD m = 0.5L * (a + b);
+        (v(m) > 0 ? a : b) = m;
+      }
+      roots.push_back(double(b));
+    }
+    std::vector<double> apexes;
+    for (const Event& e : r.events)
+      if (e.kind == EventKind::apex && e.t < double(T)) apexes.push_back(e.t);
+    INFO("phi = " << phi << ": " << apexes.size() << " apexes, " << roots.size() << " downward zeros of v");
+    REQUIRE(r.n_flights == 1);
+    REQUIRE(apexes.size() == roots.size());
+    CHECK(roots.size() >= 4);  // one a cycle
+    for (std::size_t i = 0; i < roots.size(); ++i) CHECK(std::fabs(apexes[i] - roots[i]) <= 1e-15);
+  }
+}
