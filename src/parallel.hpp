@@ -16,10 +16,10 @@
 
 namespace liftoff::detail {
 
-/// Items per claim when SweepOptions::chunk is 0: small enough that the last claims balance
-/// the workers, large enough that the shared counter is not contended for ~1 us cases.
-inline std::size_t auto_chunk(std::size_t count, std::size_t workers) {
-  return std::clamp<std::size_t>(count / (workers * 256), 1, 1024);
+/// Items per claim when SweepOptions::chunk is 0: about `claims` claims per worker, so that the
+/// last ones balance the workers, and at most 1024 items.
+inline std::size_t auto_chunk(std::size_t count, std::size_t workers, std::size_t claims = 256) {
+  return std::clamp<std::size_t>(count / (workers * claims), 1, 1024);
 }
 
 /// Runs body(worker, item) for every item in [0, count) on `workers` threads and returns

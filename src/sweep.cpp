@@ -199,8 +199,15 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
     std::vector<std::pair<std::size_t, std::string>> messages;
   };
   std::vector<Scratch> scratch(simulators.size());
+  // An exact case takes ~1.6 us: 32 claims per worker keep a claim's overhead (the shared
+  // counter, and the result columns' cache lines that neighbouring claims of two workers share)
+  // small beside its work, which 256 did not (paper grid, 2 threads: 5.83-5.89 ms at 13 cases a
+  // claim, 5.63-5.75 ms at 105). A CVODE case takes ~140 us, and 256 claims balance them finely.
+  const std::size_t chunk =
+      sweep.chunk != 0 ? sweep.chunk
+                       : detail::auto_chunk(count, simulators.size(), sweep.method == Method::exact ? 32 : 256);
   const bool complete = detail::parallel_for(
-      count, simulators.size(), sweep.chunk, sweep, progress_offset, progress_total,
+      count, simulators.size(), chunk, sweep, progress_offset, progress_total,
       [&](std::size_t worker, std::size_t row) {
         const std::size_t index = first + row;
         const GridCase c = grid.at(index);
