@@ -205,7 +205,7 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
   // claim, 5.63-5.75 ms at 105). A CVODE case takes ~140 us, and 256 claims balance them finely.
   const std::size_t chunk =
       sweep.chunk != 0 ? sweep.chunk
-                       : detail::auto_chunk(count, simulators.size(), sweep.method == Method::exact ? 32 : 256);
+                       : detail::auto_chunk(count, simulators.size(), simulators.method() == Method::exact ? 32 : 256);
   const bool complete = detail::parallel_for(
       count, simulators.size(), chunk, sweep, progress_offset, progress_total,
       [&](std::size_t worker, std::size_t row) {

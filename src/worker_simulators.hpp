@@ -26,6 +26,8 @@ class WorkerSimulators {
   }
   /// Number of workers.
   std::size_t size() const { return simulators_.size(); }
+  /// The method every worker runs (SweepOptions::method, else SolverOptions::method).
+  Method method() const { return options_.method; }
   /// Worker `w`'s simulator, built on the first call (only worker w may call this).
   Simulator& operator[](std::size_t w) {
     if (!simulators_[w]) simulators_[w].emplace(options_);
