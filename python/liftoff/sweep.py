@@ -36,6 +36,11 @@ RESULT_COLUMNS = (
     "steps",
 )
 
+# The categorical columns' dtypes, built once: from_codes with a ready dtype takes ~6 us, with a
+# list of categories ~100 us, a visible share of a ~6 ms sweep.
+_MODE_DTYPE = pd.CategoricalDtype(list(_core.MODES))
+_STATUS_DTYPE = pd.CategoricalDtype(list(_core.STATUSES))
+
 
 def _values(name: str, value: Any) -> np.ndarray:
     """A scalar or 1-d sequence as a float64 array; ValueError naming `name` otherwise."""
@@ -113,8 +118,8 @@ def _frame(columns: dict, multi_robot: bool) -> pd.DataFrame:
         data["robot"] = columns["robot"]
     for name in RESULT_COLUMNS:
         data[name] = columns[name]
-    data["mode"] = pd.Categorical.from_codes(columns["mode"], categories=list(_core.MODES))
-    data["status"] = pd.Categorical.from_codes(columns["status"], categories=list(_core.STATUSES))
+    data["mode"] = pd.Categorical.from_codes(columns["mode"], dtype=_MODE_DTYPE)
+    data["status"] = pd.Categorical.from_codes(columns["status"], dtype=_STATUS_DTYPE)
     first = columns["first"]
     frame = pd.DataFrame(data, index=pd.RangeIndex(first, first + len(columns["h_max"]), name="case"), copy=False)
     # Solver messages of failed cases only (grid index -> text), and cancellation state.
