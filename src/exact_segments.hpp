@@ -238,18 +238,22 @@ struct Jet {
     P[4] = mp * (d[6] * d[1] + 5.0 * d[5] * d[2] + 10.0 * d[4] * d[3]) +
            ma * (e[6] * e[1] + 5.0 * e[5] * e[2] + 10.0 * e[4] * e[3]);
   }
-  // A bound on |P_def^(kPower)| over the step: Leibniz on the bounds of the factors, D for x and
-  // D + XA for x_A, each capped by the segment's modal bounds (mD, mDA) where given.
-  double power_bound(const Model& M, const double* mD = nullptr, const double* mDA = nullptr) const {
-    double X[kJet], E[kJet];
-    for (int k = 1; k < kJet; ++k) {
-      X[k] = mD ? fmin_(D[k], mD[k]) : D[k];
-      E[k] = mDA ? fmin_(D[k] + XA[k], mDA[k]) : D[k] + XA[k];
-    }
-    return M.m_p * (X[7] * X[1] + 6.0 * X[6] * X[2] + 15.0 * X[5] * X[3] + 10.0 * X[4] * X[4]) +
-           M.m_a * (E[7] * E[1] + 6.0 * E[6] * E[2] + 15.0 * E[5] * E[3] + 10.0 * E[4] * E[4]);
-  }
+  // A bound on |P_def^(kPower)| over the step, from D for x and D + XA for x_A (power_bound).
+  double power_bound(const Model& M) const;
 };
+
+// A bound on |P_def^(kPower)| from bounds X on |x^(k)| and E on |x_A^(k)|: Leibniz on the factors
+// of m_p x'' x' + m_a x_A'' x_A'.
+inline double power_bound(const Model& M, const double X[kJet], const double E[kJet]) {
+  return M.m_p * (X[7] * X[1] + 6.0 * X[6] * X[2] + 15.0 * X[5] * X[3] + 10.0 * X[4] * X[4]) +
+         M.m_a * (E[7] * E[1] + 6.0 * E[6] * E[2] + 15.0 * E[5] * E[3] + 10.0 * E[4] * E[4]);
+}
+
+inline double Jet::power_bound(const Model& M) const {
+  double E[kJet];
+  for (int k = 1; k < kJet; ++k) E[k] = D[k] + XA[k];
+  return exact::power_bound(M, D, E);
+}
 
 // Bounds on |x^(k)| (D) and |x_A^(k)| (DA), k < kJet, over all of a running ground segment, from
 // its modal form (zeta < 1): u = x - x_eq = T + Im[X e^{i theta}] with the transient T =

@@ -53,11 +53,7 @@ Outcome Case::ground_running(double t0, State s0) {
   // Elsewhere each step takes Gronwall's bounds for its own horizon.
   const ModalBounds mb = modal_bounds(C_, p);
   const bool modal = mb.D[kTaylor] < kInf;
-  double B_modal = kInf;
-  if (modal) {
-    for (int k = 0; k < kJet; ++k) j.D[k] = mb.D[k];
-    B_modal = j.power_bound(M, mb.D, mb.DA);
-  }
+  const double B_modal = modal ? power_bound(M, mb.D, mb.DA) : kInf;
   while (true) {
     const double rest = M.T - p.t;
     const double H = fmin_(h_cap_, rest);
@@ -70,7 +66,8 @@ Outcome Case::ground_running(double t0, State s0) {
     // D[kTaylor] over the horizon.
     double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
     for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
-    const Step sx = taylor_step(p.t, c, j.D[kTaylor] * kInvFactorial[kTaylor], H);
+    const double D_taylor = modal ? mb.D[kTaylor] : j.D[kTaylor];
+    const Step sx = taylor_step(p.t, c, D_taylor * kInvFactorial[kTaylor], H);
     double h = sx.h;
     // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
     if (h < kStepFloor && !sx.newton) h = kStepFloor;
@@ -110,8 +107,8 @@ namespace {
 // K), where v' = 0 (none for K <= g: v' <= 0 throughout, v monotone).
 class AirKnots {
  public:
-  AirKnots(const Model& M, double t0) : M_(M) {
-    const double K = M.ma_m * M.A * M.w * M.w;
+  /// The knots after t0 of an air segment with x'' = -g + K sin(theta).
+  AirKnots(const Model& M, double K, double t0) : M_(M) {
     if (!(K > M.g)) return;
     alpha_ = std::asin(M.g / K);
     // The first knot after t0, from below: floor leaves at most two to skip. Past 2^53 half-turns
@@ -216,12 +213,13 @@ Outcome Case::air_running(double t0, State s0) {
   const AirSegment seg(M, t0, s0);
   const Phase phase{false, true};
   const double K = M.ma_m * M.A * M.w * M.w, K3 = K * M.w;
-  const auto x_track = [&](const Point& q) { return AirTrack{q.x, q.v, K * q.s - M.g, K3 * q.c, q.x < 0.0}; };
+  const auto accel = [&](const Point& q) { return K * q.s - M.g; };  // x''
+  const auto x_track = [&](const Point& q) { return AirTrack{q.x, q.v, accel(q), K3 * q.c, q.x < 0.0}; };
   Point a = seg.start();
   // The direction of v at the start (v = 0 at a restart: that of x'').
-  bool rising = a.v > 0.0 || (a.v == 0.0 && K * a.s - M.g > 0.0);
+  bool rising = a.v > 0.0 || (a.v == 0.0 && accel(a) > 0.0);
   Outcome o{End::stop, M.T, a.state()};
-  AirKnots knots(M, t0);
+  AirKnots knots(M, K, t0);
   const auto touchdown = [&](const Point& p, const Point& q) {
     // x monotone on [p, q], x(p) >= 0: a touchdown in (p, q] when x(q) < 0.
     if (!(q.x < 0.0)) return false;
@@ -246,7 +244,7 @@ Outcome Case::air_running(double t0, State s0) {
       // v crosses 0 in (a, b]: its root r splits [a, b] into two monotone parts of x.
       const double sg = rising ? 1.0 : -1.0;
       const auto v_track = [&](const Point& q) {
-        return AirTrack{sg * q.v, sg * (K * q.s - M.g), sg * K3 * q.c, -sg * K3 * M.w * q.s, rising ? q.v <= 0.0 : q.v >= 0.0};
+        return AirTrack{sg * q.v, sg * accel(q), sg * K3 * q.c, -sg * K3 * M.w * q.s, rising ? q.v <= 0.0 : q.v >= 0.0};
       };
       Point r;
       if (!air_root(seg, a, b, v_track, r)) {

@@ -2,7 +2,6 @@
 // Turns a solver's events and samples into a JumpResult: flights, summary, trajectory rows.
 // Both solvers drive it, so every result field has one definition (MODEL.md's results table).
 
-
 #include "liftoff/result.hpp"
 #include "liftoff/simulate.hpp"
 #include "model.hpp"
