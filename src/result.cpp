@@ -8,20 +8,27 @@ void Trajectory::clear() {
 }
 
 void JumpResult::clear() {
-  // Keep the vectors (and their capacity); reset every scalar to its default.
-  std::vector<Flight> kept_flights = std::move(flights);
-  std::vector<Event> kept_events = std::move(events);
-  Trajectory kept_trajectory = std::move(trajectory);
-  std::string kept_message = std::move(message);
-  *this = JumpResult{};
-  flights = std::move(kept_flights);
-  events = std::move(kept_events);
-  trajectory = std::move(kept_trajectory);
-  message = std::move(kept_message);
+  // Field by field: assigning a fresh JumpResult would build and move eleven containers, about
+  // 1% of an exact case. The containers keep their capacity; test_core_paper checks that every
+  // field is back to its default.
+  static const JumpResult defaults_of_scalars{};  // the in-class initialisers, in one place
+  h_max = defaults_of_scalars.h_max;
+  n_flights = defaults_of_scalars.n_flights;
+  mode = defaults_of_scalars.mode;
+  t_first_liftoff = defaults_of_scalars.t_first_liftoff;
+  t_liftoff = defaults_of_scalars.t_liftoff;
+  v_takeoff = defaults_of_scalars.v_takeoff;
+  flight_time = defaults_of_scalars.flight_time;
+  h_tof = defaults_of_scalars.h_tof;
+  peak_power = defaults_of_scalars.peak_power;
+  work = defaults_of_scalars.work;
+  t_end = defaults_of_scalars.t_end;
+  status = defaults_of_scalars.status;
+  stats = defaults_of_scalars.stats;
+  message.clear();
   flights.clear();
   events.clear();
   trajectory.clear();
-  message.clear();
 }
 
 const char* to_string(Mode mode) {

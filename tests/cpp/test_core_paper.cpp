@@ -135,6 +135,42 @@ TEST_CASE("a reused simulator gives bit-identical results to fresh ones", "[reus
   }
 }
 
+TEST_CASE("JumpResult::clear restores every default and keeps the capacity", "[reuse]") {
+  // clear() resets field by field (it runs once per case): a field it missed would carry over.
+  JumpResult r;
+  r.h_max = 1.0, r.n_flights = 2, r.mode = Mode::stutter, r.t_first_liftoff = 0.1, r.t_liftoff = 0.2;
+  r.v_takeoff = 0.3, r.flight_time = 0.4, r.h_tof = 0.5, r.peak_power = 6.0, r.work = 7.0, r.t_end = 0.8;
+  r.status = Status::step_limit, r.message = "a message longer than any short-string buffer";
+  r.flights.resize(3), r.events.resize(9), r.trajectory.t.resize(5), r.trajectory.on_ground.resize(5);
+  r.stats = SolverStats{1, 2, 3, 4};
+  const std::size_t events_capacity = r.events.capacity();
+  r.clear();
+  const JumpResult d;
+  const auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
+  CHECK(same(r.h_max, d.h_max));
+  CHECK(r.n_flights == d.n_flights);
+  CHECK(r.mode == d.mode);
+  CHECK(same(r.t_first_liftoff, d.t_first_liftoff));
+  CHECK(same(r.t_liftoff, d.t_liftoff));
+  CHECK(same(r.v_takeoff, d.v_takeoff));
+  CHECK(same(r.flight_time, d.flight_time));
+  CHECK(same(r.h_tof, d.h_tof));
+  CHECK(same(r.peak_power, d.peak_power));
+  CHECK(same(r.work, d.work));
+  CHECK(same(r.t_end, d.t_end));
+  CHECK(r.status == d.status);
+  CHECK(r.message.empty());
+  CHECK(r.flights.empty());
+  CHECK(r.events.empty());
+  CHECK(r.trajectory.size() == 0);
+  CHECK(r.trajectory.on_ground.empty());
+  CHECK(r.stats.steps == 0);
+  CHECK(r.stats.rhs_evals == 0);
+  CHECK(r.stats.root_evals == 0);
+  CHECK(r.stats.restarts == 0);
+  CHECK(r.events.capacity() == events_capacity);
+}
+
 TEST_CASE("the BDF + dense scheme agrees with Adams", "[accuracy]") {
   const RobotParams robot;
   SolverOptions bdf;
