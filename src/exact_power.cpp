@@ -76,11 +76,11 @@ inline bool concave(const PowerEnd& a, const PowerEnd& b, double B) {
 PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B) {
   const Point q = seg.at(t);
   Jet j;
-  ground_derivatives(M_, C_, q, j);
+  ground_derivatives(C_, q, j);
   PowerEnd e{t, {}};
   j.power(M_, e.P);
   ground_bounds(C_, H, j);
-  B = j.power_bound(M_);
+  B = j.power_bound(M_, C_);
   return e;
 }
 
@@ -111,7 +111,7 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
     }
     const Point q = seg.at(t);
     Jet j;
-    ground_derivatives(M_, C_, q, j);
+    ground_derivatives(C_, q, j);
     double P[kPower];
     j.power(M_, P);
     if (P[0] > best) best = P[0];

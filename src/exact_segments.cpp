@@ -29,6 +29,12 @@ GroundConstants::GroundConstants(const Model& M)
     inv_wd = 1.0 / wd;
   }
   X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
+  fwk[0] = F;
+  awk[0] = A;
+  for (int k = 1; k < kJet; ++k) {
+    fwk[k] = fwk[k - 1] * w;
+    awk[k] = awk[k - 1] * w;
+  }
 }
 
 VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0) {

@@ -26,6 +26,11 @@ struct Point {
   State state() const { return State{x, v}; }
 };
 
+// Derivatives kept at a point: order 7 gives x a Taylor model of degree 5 with a bound on x^(6),
+// and P_def one of degree 4 with a bound on P_def^(5).
+constexpr int kJet = 8;
+constexpr int kPower = 5;  // P_def^(n) exact for n < kPower
+
 // Damping regimes of the ground oscillator u'' + 2 sigma u' + w0^2 u = F sin(theta).
 enum class Regime { light, under, critical, over };
 
@@ -39,6 +44,9 @@ struct GroundConstants {
   // heavier damping and for the modal bounds (not finite at undamped resonance).
   Cx X{0, 0};
   double A;  // the actuator's amplitude
+  // The powers of w the jets use, once per case: F w^k (the forcing's derivatives) and A w^k (the
+  // actuator's, and their bounds).
+  double fwk[kJet], awk[kJet];
   // Light damping away from resonance (|i w - lambda| >= w0 / 10): the driven segments take the
   // modal form, two complex exponentials with coefficients fixed per segment. Nearer resonance
   // the two grow as 1 / |i w - lambda| and cancel, and forced_light's divided differences keep
@@ -217,13 +225,9 @@ class AirSegment {
 };
 
 // Derivatives d[k] = x^(k) (d[0] = x - x_eq on the ground) at a point, for k < kJet, and bounds
-// D[k] on them over the coming step; the same for the actuator (xa, XA). Order 7 gives x a Taylor
-// model of degree 5 with a bound on x^(6), and P_def one of degree 4 with a bound on P_def^(5).
-constexpr int kJet = 8;
-constexpr int kPower = 5;  // P_def^(n) exact for n < kPower
-
+// D[k] on them over the coming step; the actuator's x_a^(k) (xa), bounded by GroundConstants::awk.
 struct Jet {
-  double d[kJet], D[kJet], xa[kJet], XA[kJet];
+  double d[kJet], D[kJet], xa[kJet];
 
   // P_def = m_p x'' x' + m_a x_A'' x_A' (x_A = x + x_a) and its derivatives P[n] = P_def^(n),
   // n < kPower, exact at the point (Leibniz, written out).
@@ -238,8 +242,8 @@ struct Jet {
     P[4] = mp * (d[6] * d[1] + 5.0 * d[5] * d[2] + 10.0 * d[4] * d[3]) +
            ma * (e[6] * e[1] + 5.0 * e[5] * e[2] + 10.0 * e[4] * e[3]);
   }
-  // A bound on |P_def^(kPower)| over the step, from D for x and D + XA for x_A (power_bound).
-  double power_bound(const Model& M) const;
+  // A bound on |P_def^(kPower)| over the step, from D for x and D + A w^k for x_A (power_bound).
+  double power_bound(const Model& M, const GroundConstants& C) const;
 };
 
 // A bound on |P_def^(kPower)| from bounds X on |x^(k)| and E on |x_A^(k)|: Leibniz on the factors
@@ -249,9 +253,9 @@ inline double power_bound(const Model& M, const double X[kJet], const double E[k
          M.m_a * (E[7] * E[1] + 6.0 * E[6] * E[2] + 15.0 * E[5] * E[3] + 10.0 * E[4] * E[4]);
 }
 
-inline double Jet::power_bound(const Model& M) const {
+inline double Jet::power_bound(const Model& M, const GroundConstants& C) const {
   double E[kJet];
-  for (int k = 1; k < kJet; ++k) E[k] = D[k] + XA[k];
+  for (int k = 1; k < kJet; ++k) E[k] = D[k] + C.awk[k];
   return exact::power_bound(M, D, E);
 }
 
@@ -288,29 +292,14 @@ inline ModalBounds modal_bounds(const GroundConstants& C, const Point& p) {
   return b;
 }
 
-// Actuator derivatives x_a^(k) = A w^k sin(theta + k pi/2) and their bounds A w^k.
-inline void actuator_jet(const Model& M, double s, double c, Jet& j) {
-  double awk = M.A;
-  const double sk[4] = {s, c, -s, -c};
-  for (int k = 0; k < kJet; ++k) {
-    j.xa[k] = awk * sk[k % 4];
-    j.XA[k] = awk;
-    awk *= M.w;
-  }
-}
-
 // Ground derivatives while running: Eq. 1 differentiated, d[k+2] = F w^k sin(theta + k pi/2)
-// - 2 sigma d[k+1] - w0^2 d[k].
-inline void ground_derivatives(const Model& M, const GroundConstants& C, const Point& p, Jet& j) {
-  actuator_jet(M, p.s, p.c, j);
+// - 2 sigma d[k+1] - w0^2 d[k]; and the actuator's, x_a^(k) = A w^k sin(theta + k pi/2).
+inline void ground_derivatives(const GroundConstants& C, const Point& p, Jet& j) {
   const double sk[4] = {p.s, p.c, -p.s, -p.c};
   j.d[0] = p.x - C.x_eq;
   j.d[1] = p.v;
-  double fwk = C.F;
-  for (int k = 0; k + 2 < kJet; ++k) {
-    j.d[k + 2] = fwk * sk[k % 4] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
-    fwk *= C.w;
-  }
+  for (int k = 0; k + 2 < kJet; ++k) j.d[k + 2] = C.fwk[k] * sk[k % 4] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
+  for (int k = 0; k < kJet; ++k) j.xa[k] = C.awk[k] * sk[k % 4];
 }
 
 // Bounds on |x^(k)| over [t, t + H] by Gronwall: the pair Y_k = (w0 d[k], d[k+1]) obeys
@@ -323,11 +312,8 @@ inline void ground_norms(const GroundConstants& C, const Jet& j, double Y[kNorms
   for (int k = 0; k < kNorms; ++k) Y[k] = std::sqrt(C.w0sq * j.d[k] * j.d[k] + j.d[k + 1] * j.d[k + 1]);
 }
 inline void ground_bounds(const GroundConstants& C, const double Y[kNorms], double H, Jet& j) {
-  double N[kNorms], fwk = C.F;
-  for (int k = 0; k < kNorms; ++k) {
-    N[k] = Y[k] + fwk * H;
-    fwk *= C.w;
-  }
+  double N[kNorms];
+  for (int k = 0; k < kNorms; ++k) N[k] = Y[k] + C.fwk[k] * H;
   j.D[0] = N[0] * C.inv_w0;
   for (int k = 1; k < kNorms; ++k) j.D[k] = fmin_(N[k - 1], N[k] * C.inv_w0);
   j.D[kNorms] = N[kNorms - 1];

@@ -1,6 +1,7 @@
 #include "exact_solver.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <tuple>
 
@@ -45,7 +46,7 @@ Outcome Case::ground_running(double t0, State s0) {
   const Phase phase{true, true};
   Point p = seg.start();
   Jet j;
-  ground_derivatives(M, C_, p, j);
+  ground_derivatives(C_, p, j);
   PowerEnd e{p.t, {}};
   j.power(M, e.P);
   // Where the segment has its modal form (zeta < 1 off undamped resonance), its modal bounds
@@ -78,13 +79,13 @@ Outcome Case::ground_running(double t0, State s0) {
     double B = B_modal;
     if (!modal) {
       ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
-      B = j.power_bound(M);
+      B = j.power_bound(M, C_);
     }
     nodes_.push_back(PowerNode{e, B, si});
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
-    ground_derivatives(M, C_, q, j);
+    ground_derivatives(C_, q, j);
     e.t = q.t;
     j.power(M, e.P);
     if (q.x > 0.0 || t_new == M.T) {
@@ -114,7 +115,8 @@ class AirKnots {
     // The first knot after t0, from below: floor leaves at most two to skip. Past 2^53 half-turns
     // a double no longer resolves the angle, and there are no knots to find.
     j_ = std::floor((M.w * t0 + M.phi) / M_PI) - 1.0;
-    even_ = std::fmod(j_, 2.0) == 0.0;
+    // The parity by an integer (no fmod call); past 2^53 every double is even.
+    even_ = !(std::fabs(j_) < 0x1p53) || (static_cast<std::int64_t>(j_) & 1) == 0;
     for (int i = 0; i < 4 && time() <= t0; ++i) step();
     if (!(time() > t0)) alpha_ = kInf;
   }

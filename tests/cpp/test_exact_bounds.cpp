@@ -46,15 +46,15 @@ TEST_CASE("modal and Gronwall bounds hold along driven ground segments", "[exact
         Jet node;
         for (int n = 0; n < 4; ++n) {
           const double t0 = n * H;
-          ground_derivatives(M, C, seg.at(t0), node);
+          ground_derivatives(C, seg.at(t0), node);
           ground_bounds(C, H, node);
           for (int i = 0; i <= 40; ++i) {
             const double t = t0 + H * i / 40.0;
             Jet j;
-            ground_derivatives(M, C, seg.at(t), j);
+            ground_derivatives(C, seg.at(t), j);
             for (int k = 1; k < kJet; ++k) {
               const double dk = std::fabs(j.d[k]), dak = std::fabs(j.d[k] + j.xa[k]);
-              const double scale = 1e-12 * (node.D[k] + node.XA[k]);  // round-off of the samples
+              const double scale = 1e-12 * (node.D[k] + C.awk[k]);  // round-off of the samples
               INFO("zeta " << zeta << " f/f0 " << ratio << " phase " << ph << " t " << t << " k " << k);
               CHECK(dk <= node.D[k] + scale);
               CHECK(dk <= mb.D[k] * (1.0 + 1e-9) + scale);
