@@ -12,6 +12,10 @@ namespace liftoff::detail::exact {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTwoPi = 2.0 * M_PI;
 
+// Two doubles side by side (a GCC and Clang vector extension): one SSE2 operation serves a pair
+// of independent terms, each lane computed as its scalar form would be, to the same bits.
+typedef double V2 __attribute__((vector_size(16)));
+
 // std::fmax and std::fmin with their NaN rule (a NaN argument loses), inlined: without
 // -ffast-math the std versions are library calls.
 inline double fmax_(double a, double b) { return (a > b || b != b) ? a : b; }
@@ -41,14 +45,17 @@ inline Cx expi(double x) {
   const double r = ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
   const double z = r * r;
   // The kernels' polynomials in z by Estrin's scheme (pairs, then z^2, z^4): half the chain of
-  // dependent operations of Horner's, and the same terms.
+  // dependent operations of Horner's, and the same terms. The sine's (lane 0; its last pair is
+  // S6 + z * 0 = S6) and the cosine's (lane 1) side by side.
   const double z2 = z * z, z4 = z2 * z2;
-  const double sr = (8.33333333332248946124e-03 + z * -1.98412698298579493134e-04) +
-                    z2 * (2.75573137070700676789e-06 + z * -2.50507602534068634195e-08) + z4 * 1.58969099521155010221e-10;
+  const V2 p01 = V2{8.33333333332248946124e-03, 4.16666666666666019037e-02} +
+                 z * V2{-1.98412698298579493134e-04, -1.38888888888741095749e-03};
+  const V2 p23 = V2{2.75573137070700676789e-06, 2.48015872894767294178e-05} +
+                 z * V2{-2.50507602534068634195e-08, -2.75573143513906633035e-07};
+  const V2 p45 = V2{1.58969099521155010221e-10, 2.08757232129817482790e-09} + z * V2{0.0, -1.13596475577881948265e-11};
+  const V2 poly = (p01 + z2 * p23) + z4 * p45;
+  const double sr = poly[0], cr = z * poly[1];
   const double sn = r + z * r * (-1.66666666666666324348e-01 + z * sr);
-  const double cr = z * ((4.16666666666666019037e-02 + z * -1.38888888888741095749e-03) +
-                         z2 * (2.48015872894767294178e-05 + z * -2.75573143513906633035e-07) +
-                         z4 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
   const double hz = 0.5 * z, w = 1.0 - hz;
   const double cs = w + (((1.0 - w) - hz) + z * cr);
   switch (static_cast<long>(n) & 3) {
@@ -73,10 +80,12 @@ inline double exp_(double x) {
   constexpr double c[12] = {1.0 / 2,       1.0 / 6,        1.0 / 24,        1.0 / 120,
                             1.0 / 720,     1.0 / 5040,     1.0 / 40320,     1.0 / 362880,
                             1.0 / 3628800, 1.0 / 39916800, 1.0 / 479001600, 1.0 / 6227020800.0};
-  const double p01 = c[0] + c[1] * r, p23 = c[2] + c[3] * r, p45 = c[4] + c[5] * r, p67 = c[6] + c[7] * r;
-  const double p89 = c[8] + c[9] * r, pab = c[10] + c[11] * r;
-  const double q0 = p01 + r2 * p23, q1 = p45 + r2 * p67, q2 = p89 + r2 * pab;
-  const double tail = (q0 + r4 * q1) + r8 * q2;
+  // The pairs two at a time: lanes (p01, p45), (p23, p67) give (q0, q1); then (p89, pab).
+  const V2 pa = V2{c[0], c[4]} + V2{c[1], c[5]} * r, pb = V2{c[2], c[6]} + V2{c[3], c[7]} * r;
+  const V2 pc = V2{c[8], c[10]} + V2{c[9], c[11]} * r;
+  const V2 q01 = pa + r2 * pb;
+  const double q2 = pc[0] + r2 * pc[1];
+  const double tail = (q01[0] + r4 * q01[1]) + r8 * q2;
   const double er = 1.0 + (r + r2 * tail);
   const std::uint64_t bits = static_cast<std::uint64_t>(static_cast<std::int64_t>(n) + 1023) << 52;
   double scale;

@@ -106,11 +106,16 @@ class GroundSegment {
       // free response Q that matches the initial state, Im[P + Q] = u0 and Im[i w P + lambda Q]
       // = v0. Q taken from the rounded P keeps the start exact, so that P's rounding only enters
       // as delta P (e^{i w tau} - e^{lambda tau}), small near the start.
-      P_ = C.X * eth0_;
-      Q_.im = u0_ - P_.im;
-      Q_.re = (v0_ - C.w * P_.re + C.sigma * Q_.im) * C.inv_wd;
-      Pv_ = Cx{-C.w * P_.im, C.w * P_.re};
-      Qv_ = Cx{-C.sigma * Q_.re - C.wd * Q_.im, v0_ - C.w * P_.re};
+      const Cx P = C.X * eth0_;
+      Cx Q;
+      Q.im = u0_ - P.im;
+      Q.re = (v0_ - C.w * P.re + C.sigma * Q.im) * C.inv_wd;
+      const Cx Pv{-C.w * P.im, C.w * P.re};  // i w P and lambda Q, for v
+      const Cx Qv{-C.sigma * Q.re - C.wd * Q.im, v0_ - C.w * P.re};
+      PPv_re_ = V2{P.re, Pv.re};
+      PPv_im_ = V2{P.im, Pv.im};
+      QQv_re_ = V2{Q.re, Qv.re};
+      QQv_im_ = V2{Q.im, Qv.im};
     }
   }
 
@@ -128,8 +133,10 @@ class GroundSegment {
       const Cx ew = expi(C.w * tau), eth = eth0_ * ew;
       p.s = eth.im;
       p.c = eth.re;
-      p.x = C.x_eq + (im_mul(P_, ew) + im_mul(Q_, el));
-      p.v = im_mul(Pv_, ew) + im_mul(Qv_, el);
+      // x - x_eq and v side by side: lanes of (P, Pv) and (Q, Qv).
+      const V2 xv = (PPv_re_ * ew.im + PPv_im_ * ew.re) + (QQv_re_ * el.im + QQv_im_ * el.re);
+      p.x = C.x_eq + xv[0];
+      p.v = xv[1];
       return p;
     }
     double u0 = u0_, v0 = v0_, uf = 0.0, vf = 0.0;
@@ -183,7 +190,9 @@ class GroundSegment {
   bool running_;
   Cx eth0_{1.0, 0.0};
   double us0_ = 0.0, vs0_ = 0.0;
-  Cx P_{0, 0}, Q_{0, 0}, Pv_{0, 0}, Qv_{0, 0};  // the modal form's coefficients (C.modal)
+  // The modal form's coefficients (C.modal), paired by part for the evaluation: (P, i w P) and
+  // (Q, lambda Q), the coefficients of x - x_eq and of v.
+  V2 PPv_re_{0, 0}, PPv_im_{0, 0}, QQv_re_{0, 0}, QQv_im_{0, 0};
 };
 
 // One airborne segment with the actuator running: ballistic plus the actuator's reaction.
@@ -232,15 +241,19 @@ struct Jet {
   // P_def = m_p x'' x' + m_a x_A'' x_A' (x_A = x + x_a) and its derivatives P[n] = P_def^(n),
   // n < kPower, exact at the point (Leibniz, written out).
   void power(const Model& M, double P[kPower]) const {
-    double e[kJet];
-    for (int k = 1; k < kJet; ++k) e[k] = d[k] + xa[k];
-    const double mp = M.m_p, ma = M.m_a;
-    P[0] = mp * (d[2] * d[1]) + ma * (e[2] * e[1]);
-    P[1] = mp * (d[3] * d[1] + d[2] * d[2]) + ma * (e[3] * e[1] + e[2] * e[2]);
-    P[2] = mp * (d[4] * d[1] + 3.0 * d[3] * d[2]) + ma * (e[4] * e[1] + 3.0 * e[3] * e[2]);
-    P[3] = mp * (d[5] * d[1] + 4.0 * d[4] * d[2] + 3.0 * d[3] * d[3]) + ma * (e[5] * e[1] + 4.0 * e[4] * e[2] + 3.0 * e[3] * e[3]);
-    P[4] = mp * (d[6] * d[1] + 5.0 * d[5] * d[2] + 10.0 * d[4] * d[3]) +
-           ma * (e[6] * e[1] + 5.0 * e[5] * e[2] + 10.0 * e[4] * e[3]);
+    // The m_p and m_a terms are the same products of x's and of x_A's derivatives: lane 0 and
+    // lane 1 of one pair z[k] = (x^(k), x_A^(k)), so that each product serves both (the same
+    // operations in the same order as the scalar form, so the same bits).
+    V2 z[kPower + 2];
+    for (int k = 1; k < kPower + 2; ++k) z[k] = V2{d[k], d[k] + xa[k]};
+    const V2 m = {M.m_p, M.m_a};
+    const V2 p[kPower] = {z[2] * z[1], z[3] * z[1] + z[2] * z[2], z[4] * z[1] + 3.0 * z[3] * z[2],
+                          z[5] * z[1] + 4.0 * z[4] * z[2] + 3.0 * z[3] * z[3],
+                          z[6] * z[1] + 5.0 * z[5] * z[2] + 10.0 * z[4] * z[3]};
+    for (int n = 0; n < kPower; ++n) {
+      const V2 q = m * p[n];
+      P[n] = q[0] + q[1];
+    }
   }
   // A bound on |P_def^(kPower)| over the step, from D for x and D + A w^k for x_A (power_bound).
   double power_bound(const Model& M, const GroundConstants& C) const;
