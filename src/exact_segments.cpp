@@ -2,7 +2,8 @@
 
 #include <cmath>
 
-// The once-per-case setup of the closed forms; the per-evaluation code is inline in the header.
+// The once-per-case setup of the closed forms, and the evaluation of the forms other than the
+// modal one (the modal form, the common one, is inline in the header).
 
 namespace liftoff::detail::exact {
 
@@ -35,6 +36,48 @@ GroundConstants::GroundConstants(const Model& M)
     fwk[k] = fwk[k - 1] * w;
     awk[k] = awk[k - 1] * w;
   }
+}
+
+void GroundSegment::forced_light(double tau, Cx el, Cx ew, double& uf, double& vf) const {
+  const GroundConstants& C = C_;
+  const Cx z = tau * C.d1;
+  const Cx D1 = (z.re * z.re + z.im * z.im < 0.25) ? el * (tau * phi1(z)) : (ew - el) * C.inv_d1;
+  const Cx D2 = (ew - conj(el)) * C.inv_d2;
+  const Cx G = (D1 - D2) * C.inv_2iwd;
+  const Cx Gp = (C.lam * D1 - conj(C.lam) * D2) * C.inv_2iwd;
+  uf = C.F * im_mul(eth0_, G);
+  vf = C.F * im_mul(eth0_, Gp);
+}
+
+Point GroundSegment::at_general(double t) const {
+  const GroundConstants& C = C_;
+  const double tau = t - t0_;
+  Cx el{0, 0};
+  if (C.regime == Regime::light || C.regime == Regime::under) el = exp_(-C.sigma * tau) * expi(C.wd * tau);
+  double EC = 0.0, ES = 0.0;
+  C.homogeneous(tau, el, EC, ES);
+  Point p{t, 0, 0, eth0_.im, eth0_.re};
+  double u0 = u0_, v0 = v0_, uf = 0.0, vf = 0.0;
+  if (running_) {
+    const Cx ew = expi(C.w * tau);
+    const Cx eth = eth0_ * ew;
+    p.s = eth.im;
+    p.c = eth.re;
+    if (C.regime == Regime::light) {
+      forced_light(tau, el, ew, uf, vf);
+    } else {
+      // Steady state plus the transient that matches the initial state (no resonance here:
+      // with zeta >= 1/2 the steady amplitude is at most about F / w0^2).
+      const Cx Xe = C.X * eth;
+      uf = Xe.im;
+      vf = C.w * Xe.re;
+      u0 -= us0_;
+      v0 -= vs0_;
+    }
+  }
+  p.x = C.x_eq + EC * u0 + ES * (v0 + C.sigma * u0) + uf;
+  p.v = EC * v0 - ES * (C.sigma * v0 + C.w0sq * u0) + vf;
+  return p;
 }
 
 VelocityZeros velocity_zeros(const GroundConstants& C, double u0, double v0) {

@@ -102,6 +102,7 @@ class GroundSegment {
       vs0_ = C.w * Xe.re;
     }
     if (running_ && C.modal) {
+      modal_ = true;
       // u = Im[P e^{i w tau}] + Im[Q e^{lambda tau}]: the steady state P = X e^{i theta0}, and the
       // free response Q that matches the initial state, Im[P + Q] = u0 and Im[i w P + lambda Q]
       // = v0. Q taken from the rounded P keeps the start exact, so that P's rounding only enters
@@ -122,44 +123,16 @@ class GroundSegment {
   /// The state at t >= t0, with the forcing angle's sine and cosine.
   Point at(double t) const {
     LIFTOFF_COUNT_EVAL();
-    const GroundConstants& C = C_;
-    const double tau = t - t0_;
-    Cx el{0, 0};
-    if (C.regime == Regime::light || C.regime == Regime::under) el = exp_(-C.sigma * tau) * expi(C.wd * tau);
-    double EC = 0.0, ES = 0.0;
-    C.homogeneous(tau, el, EC, ES);
-    Point p{t, 0, 0, eth0_.im, eth0_.re};
-    if (running_ && C.modal) {
-      const Cx ew = expi(C.w * tau), eth = eth0_ * ew;
-      p.s = eth.im;
-      p.c = eth.re;
+    // The modal form (most driven segments) inline; the other forms out of line.
+    if (modal_) {
+      const GroundConstants& C = C_;
+      const double tau = t - t0_;
+      const Cx el = exp_(-C.sigma * tau) * expi(C.wd * tau), ew = expi(C.w * tau), eth = eth0_ * ew;
       // x - x_eq and v side by side: lanes of (P, Pv) and (Q, Qv).
       const V2 xv = (PPv_re_ * ew.im + PPv_im_ * ew.re) + (QQv_re_ * el.im + QQv_im_ * el.re);
-      p.x = C.x_eq + xv[0];
-      p.v = xv[1];
-      return p;
+      return Point{t, C.x_eq + xv[0], xv[1], eth.im, eth.re};
     }
-    double u0 = u0_, v0 = v0_, uf = 0.0, vf = 0.0;
-    if (running_) {
-      const Cx ew = expi(C.w * tau);
-      const Cx eth = eth0_ * ew;
-      p.s = eth.im;
-      p.c = eth.re;
-      if (C.regime == Regime::light) {
-        forced_light(tau, el, ew, uf, vf);
-      } else {
-        // Steady state plus the transient that matches the initial state (no resonance here:
-        // with zeta >= 1/2 the steady amplitude is at most about F / w0^2).
-        const Cx Xe = C.X * eth;
-        uf = Xe.im;
-        vf = C.w * Xe.re;
-        u0 -= us0_;
-        v0 -= vs0_;
-      }
-    }
-    p.x = C.x_eq + EC * u0 + ES * (v0 + C.sigma * u0) + uf;
-    p.v = EC * v0 - ES * (C.sigma * v0 + C.w0sq * u0) + vf;
-    return p;
+    return at_general(t);
   }
 
   /// The initial state as a Point (exact, no evaluation).
@@ -169,25 +142,21 @@ class GroundSegment {
   double v0() const { return v0_; }
 
  private:
+  // at() in the forms other than the modal one: free segments, and driven ones with zeta >= 1/2
+  // or near resonance.
+  Point at_general(double t) const;
+
   // Response from rest to F sin(theta0 + w tau): F Im[e^{i theta0} G], G the second divided
   // difference of e^{z tau} over {i w, lambda, conj(lambda)}. The part at (i w, lambda) is
   // (e^{i w tau} - e^{lambda tau}) / (i w - lambda), evaluated as e^{lambda tau} tau phi1((i w -
   // lambda) tau) when that difference is small, so resonance (zeta = 0, f = f0: tau e^{lambda tau},
   // the t sin t solution) and its neighbourhood lose no digits.
-  void forced_light(double tau, Cx el, Cx ew, double& uf, double& vf) const {
-    const GroundConstants& C = C_;
-    const Cx z = tau * C.d1;
-    const Cx D1 = (z.re * z.re + z.im * z.im < 0.25) ? el * (tau * phi1(z)) : (ew - el) * C.inv_d1;
-    const Cx D2 = (ew - conj(el)) * C.inv_d2;
-    const Cx G = (D1 - D2) * C.inv_2iwd;
-    const Cx Gp = (C.lam * D1 - conj(C.lam) * D2) * C.inv_2iwd;
-    uf = C.F * im_mul(eth0_, G);
-    vf = C.F * im_mul(eth0_, Gp);
-  }
+  void forced_light(double tau, Cx el, Cx ew, double& uf, double& vf) const;
 
   const GroundConstants& C_;
   double t0_, u0_, v0_;
   bool running_;
+  bool modal_ = false;  // driven, in the modal form (C.modal)
   Cx eth0_{1.0, 0.0};
   double us0_ = 0.0, vs0_ = 0.0;
   // The modal form's coefficients (C.modal), paired by part for the evaluation: (P, i w P) and
