@@ -79,8 +79,13 @@ PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B)
   ground_derivatives(C_, q, j);
   PowerEnd e{t, {}};
   j.power(M_, e.P);
-  ground_bounds(C_, H, j);
-  B = j.power_bound(M_, C_);
+  // A modal segment's nodes all carry its modal bound, which refine passes down (B = min of the
+  // two): Gronwall's for the shorter horizon would cost seven square roots and seldom beat it.
+  B = kInf;
+  if (!seg.modal()) {
+    ground_bounds(C_, H, j);
+    B = j.power_bound(M_, C_);
+  }
   return e;
 }
 

@@ -135,6 +135,8 @@ class GroundSegment {
     return at_general(t);
   }
 
+  /// Whether the segment is driven and in the modal form (its modal bounds then hold throughout).
+  bool modal() const { return modal_; }
   /// The initial state as a Point (exact, no evaluation).
   Point start() const { return Point{t0_, u0_ + C_.x_eq, v0_, eth0_.im, eth0_.re}; }
   /// Position relative to equilibrium and velocity at the start.
