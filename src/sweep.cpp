@@ -132,19 +132,44 @@ std::size_t Grid::size() const {
                           phase.size()});
 }
 
-GridCase Grid::at(std::size_t index) const {
-  GridCase c;
-  // Peel the indices off from the fastest (phase) to the slowest (robot).
-  c.actuation.phase = phase[index % phase.size()];
-  index /= phase.size();
-  c.actuation.frequency = frequency[index % frequency.size()];
-  index /= frequency.size();
-  c.actuation.amplitude = amplitude[index % amplitude.size()];
-  index /= amplitude.size();
-  c.actuation.cycles = cycles[index % cycles.size()];
-  index /= cycles.size();
-  c.robot = index;
-  return c;
+GridCase Grid::at(std::size_t index) const { return GridCursor(*this).at(index); }
+
+const GridCase& GridCursor::at(std::size_t index) {
+  const Grid& g = *grid_;
+  if (started_ && index == next_) {
+    // The next case: the fastest list (phase) steps, and carries into the slower ones.
+    if (++phase_ == g.phase.size()) {
+      phase_ = 0;
+      if (++frequency_ == g.frequency.size()) {
+        frequency_ = 0;
+        if (++amplitude_ == g.amplitude.size()) {
+          amplitude_ = 0;
+          if (++cycles_ == g.cycles.size()) {
+            cycles_ = 0;
+            ++case_.robot;
+          }
+        }
+      }
+    }
+  } else {
+    // Peel the indices off from the fastest (phase) to the slowest (robot).
+    std::size_t rest = index;
+    phase_ = rest % g.phase.size();
+    rest /= g.phase.size();
+    frequency_ = rest % g.frequency.size();
+    rest /= g.frequency.size();
+    amplitude_ = rest % g.amplitude.size();
+    rest /= g.amplitude.size();
+    cycles_ = rest % g.cycles.size();
+    case_.robot = rest / g.cycles.size();
+  }
+  case_.actuation.phase = g.phase[phase_];
+  case_.actuation.frequency = g.frequency[frequency_];
+  case_.actuation.amplitude = g.amplitude[amplitude_];
+  case_.actuation.cycles = g.cycles[cycles_];
+  started_ = true;
+  next_ = index + 1;
+  return case_;
 }
 
 void SweepOptions::validate() const {
@@ -195,10 +220,14 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
   // capacity, and failed cases' messages are collected privately and merged after the join.
   // Cache-line aligned so that two workers' per-case writes never share a line.
   struct alignas(64) Scratch {
+    explicit Scratch(const Grid& grid) : cursor(grid) {}
     JumpResult result;
     std::vector<std::pair<std::size_t, std::string>> messages;
+    GridCursor cursor;  // a worker's claims are runs of consecutive cases
   };
-  std::vector<Scratch> scratch(simulators.size());
+  std::vector<Scratch> scratch;
+  scratch.reserve(simulators.size());
+  for (std::size_t w = 0; w < simulators.size(); ++w) scratch.emplace_back(grid);
   // An exact case takes ~1.6 us: 32 claims per worker keep a claim's overhead (the shared
   // counter, and the result columns' cache lines that neighbouring claims of two workers share)
   // small beside its work, which 256 did not (paper grid, 2 threads: 5.83-5.89 ms at 13 cases a
@@ -210,7 +239,7 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
       count, simulators.size(), chunk, sweep, progress_offset, progress_total,
       [&](std::size_t worker, std::size_t row) {
         const std::size_t index = first + row;
-        const GridCase c = grid.at(index);
+        const GridCase& c = scratch[worker].cursor.at(index);
         const RobotParams& r = grid.robots.empty() ? robot : grid.robots[c.robot];
         JumpResult& result = scratch[worker].result;
         simulators[worker].run(r, c.actuation, result);

@@ -42,6 +42,23 @@ struct Grid {
   GridCase at(std::size_t index) const;
 };
 
+/// Reads a Grid's cases in index order: at(index) after at(index - 1) is an increment of the list
+/// indices, where Grid::at divides the index by every list's size (about 3% of an exact case).
+class GridCursor {
+ public:
+  /// A cursor on `grid`, which must outlive it and stay unchanged while it is used.
+  explicit GridCursor(const Grid& grid) : grid_(&grid) {}
+  /// The case at `index` (index < grid.size()), in any order; fastest when it follows the last.
+  const GridCase& at(std::size_t index);
+
+ private:
+  const Grid* grid_;
+  std::size_t next_ = 0;        // the index that follows the last one read
+  bool started_ = false;        // a case has been read
+  std::size_t phase_ = 0, frequency_ = 0, amplitude_ = 0, cycles_ = 0;  // the lists' indices
+  GridCase case_;
+};
+
 /// Called with (cases done, cases in the call) from the thread that called the sweep.
 using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
 

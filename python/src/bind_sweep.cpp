@@ -85,8 +85,9 @@ py::dict run_sweep_py(const py::array_t<double, py::array::c_style | py::array::
     // The input columns, from the same index arithmetic the sweep used.
     for (auto* column : {&in_f, &in_phi, &in_a, &in_n}) column->resize(rows);
     if (!grid.robots.empty()) in_robot.resize(rows);
+    GridCursor cursor(grid);
     for (std::size_t row = 0; row < rows; ++row) {
-      const GridCase c = grid.at(first + row);
+      const GridCase& c = cursor.at(first + row);
       in_f[row] = c.actuation.frequency;
       in_phi[row] = c.actuation.phase;
       in_a[row] = c.actuation.amplitude;

@@ -23,19 +23,45 @@ TEST_CASE("grid cases run robot slowest, then cycles, amplitude, frequency, phas
   soft.k = 4000.0;
   grid.robots = {liftoff::RobotParams{}, soft};
   REQUIRE(grid.size() == 2 * 2 * 2 * 2 * 3);
+  // Grid::at (random access) and a GridCursor read in order (its carries from list to list)
+  // against the nested loops.
+  liftoff::GridCursor cursor(grid);
   std::size_t index = 0;
   for (std::size_t r = 0; r < 2; ++r)
     for (double n : grid.cycles)
       for (double a : grid.amplitude)
         for (double f : grid.frequency)
           for (double p : grid.phase) {
+            INFO("case " << index);
+            const liftoff::GridCase& d = cursor.at(index);
             const liftoff::GridCase c = grid.at(index++);
-            CHECK(c.robot == r);
-            CHECK(c.actuation.cycles == n);
-            CHECK(c.actuation.amplitude == a);
-            CHECK(c.actuation.frequency == f);
-            CHECK(c.actuation.phase == p);
+            for (const liftoff::GridCase* x : {&c, &d}) {
+              CHECK(x->robot == r);
+              CHECK(x->actuation.cycles == n);
+              CHECK(x->actuation.amplitude == a);
+              CHECK(x->actuation.frequency == f);
+              CHECK(x->actuation.phase == p);
+            }
           }
+}
+
+TEST_CASE("a grid cursor read out of order (jumps, repeats, backwards) gives Grid::at's cases", "[sweep]") {
+  Grid grid;
+  grid.frequency = {5.0, 6.0, 7.0};
+  grid.phase = {0.0, 1.0};
+  grid.amplitude = {0.001, 0.002};
+  liftoff::GridCursor cursor(grid);
+  for (const std::size_t i : {std::size_t(5), std::size_t(6), std::size_t(6), std::size_t(0), std::size_t(11),
+                              std::size_t(3), std::size_t(4), std::size_t(5), std::size_t(2)}) {
+    INFO("case " << i);
+    const liftoff::GridCase& c = cursor.at(i);
+    const liftoff::GridCase e = grid.at(i);
+    CHECK(c.robot == e.robot);
+    CHECK(c.actuation.frequency == e.actuation.frequency);
+    CHECK(c.actuation.phase == e.actuation.phase);
+    CHECK(c.actuation.amplitude == e.actuation.amplitude);
+    CHECK(c.actuation.cycles == e.actuation.cycles);
+  }
 }
 
 TEST_CASE("sweep rows are the single cases in grid order, robots included", "[sweep]") {
