@@ -66,6 +66,7 @@ class Case {
   void air_power_maxima(const AirSegment& seg, double ta, double tb);
   PowerEnd power_at(const GroundSegment& seg, double t, double H, double& B);
   void refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B, int depth);
+  void open_interval(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B, int depth);
   void polish_power_max(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B);
   bool lift_off(double t, State s, Phase& phase);
   template <class G>

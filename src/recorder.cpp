@@ -31,7 +31,10 @@ void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State
   // The supremum of P_def over the open interval (0, T) includes its one-sided limits at events.
   if (pb.running) power_candidate(t, before, pb);
   if (pa.running) power_candidate(t, after, pa);
-  if (!sampling_) return;
+  if (sampling_) event_rows(t, before, pb, after, pa);
+}
+
+void Recorder::event_rows(double t, State before, Phase pb, State after, Phase pa) {
   const long saved = next_sample_;  // event rows do not consume the uniform sample grid
   sample(t, before, pb);
   sample(t, after, pa);

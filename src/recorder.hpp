@@ -59,8 +59,12 @@ class Recorder {
   void finish(Status status, double t_end, std::string message = {});
 
  private:
-  void add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa);
-  void power_candidate(double t, State s, Phase p);
+  // Inlined at each call (all in recorder.cpp), where the phases are known: a call and its
+  // spills cost about as much as the work.
+  [[gnu::always_inline]] inline void add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa);
+  [[gnu::always_inline]] inline void power_candidate(double t, State s, Phase p);
+  // The two trajectory rows of an event (out of line: they are only written when sampling).
+  void event_rows(double t, State before, Phase pb, State after, Phase pa);
   void open_flight(double t, State s);
   void summarise();
 
