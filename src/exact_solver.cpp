@@ -28,10 +28,14 @@ namespace {
 
 // Samples the rows due strictly before t_end (a row at an event's time is the event's own).
 template <class Seg>
-void sample_before(Recorder& rec, double t_end, Phase p, const Seg& seg) {
-  if (!rec.sampling()) return;
+void sample_rows_before(Recorder& rec, double t_end, Phase p, const Seg& seg) {
   for (double ts = rec.next_sample_time(); ts < t_end; ts = rec.next_sample_time())
     rec.sample(ts, seg.at(ts).state(), p);
+}
+// The test inline (it is all that runs without a trajectory), the rows out of line.
+template <class Seg>
+inline void sample_before(Recorder& rec, double t_end, Phase p, const Seg& seg) {
+  if (rec.sampling()) sample_rows_before(rec, t_end, p, seg);
 }
 
 }  // namespace

@@ -127,8 +127,9 @@ void Recorder::finish_ballistic(double t, State s) {
     apex(t_apex, top, air);
   }
   // Time to fall to x = 0, in the form without cancellation for either sign of v.
-  const double root = std::sqrt(s.v * s.v + 2.0 * g * std::fmax(s.x, 0.0));
-  const double tau = s.v >= 0.0 ? (s.v + root) / g : 2.0 * std::fmax(s.x, 0.0) / (root - s.v);
+  const double height = s.x > 0.0 ? s.x : 0.0;  // std::fmax(s.x, 0), without the library call
+  const double root = std::sqrt(s.v * s.v + 2.0 * g * height);
+  const double tau = s.v >= 0.0 ? (s.v + root) / g : 2.0 * height / (root - s.v);
   const double t_down = t + tau;
   sample_until(t_down, air, at);
   const State before{0.0, s.v - g * tau};
