@@ -1,6 +1,7 @@
 #pragma once
 // Small numeric kernels of the exact solver, inline because every closed-form evaluation uses
-// them: NaN-aware fmax/fmin, minimal complex arithmetic, e^{ix}, e^x and phi1.
+// them: NaN-aware fmax/fmin, minimal complex arithmetic, e^{ix}, e^x and phi1. Model takes the
+// forcing angle's sine and cosine at the start and the stop from expi too.
 
 #include <cmath>
 #include <cstdint>

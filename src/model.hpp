@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "exact_math.hpp"
 #include "liftoff/actuation.hpp"
 #include "liftoff/result.hpp"
 #include "liftoff/robot.hpp"
@@ -31,8 +32,10 @@ struct Model {
       : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()),
         g(robot.g), e(robot.e), ma_m(m_a / m), c_m(c / m), k_m(k / m),
         A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles),
-        sin_start(std::sin(phi)), cos_start(std::cos(phi)), sin_stop(std::sin(2.0 * M_PI * N + phi)),
-        cos_stop(std::cos(2.0 * M_PI * N + phi)) {}
+        // By the exact solver's inline e^{i x} (within an ulp of the library's sin and cos, and
+        // two library calls fewer per case).
+        sin_start(exact::expi(phi).im), cos_start(exact::expi(phi).re), sin_stop(exact::expi(2.0 * M_PI * N + phi).im),
+        cos_stop(exact::expi(2.0 * M_PI * N + phi).re) {}
 
   /// Actuator position x_a(t) relative to the rod [m] (held at its end value once stopped).
   double xa(double t, bool running) const { return A * (running ? std::sin(w * t + phi) : sin_stop); }
