@@ -32,34 +32,28 @@ inline double cubic_max(double c0, double c1, double c2, double c3, double S) {
 }
 
 // An upper bound of P_def over [0, S] from one end, given its derivatives there in the direction
-// of travel (P[1] and P[3] with the sign of that direction) and B >= |P_def^(5)|: the Taylor
-// polynomial plus B s^5 / 5!, its terms above the cubic (quadratic) folded down with s <= S.
-inline double side_upper(const double P[kPower], double B, double S, double best) {
-  const double c4 = fmax_(P[4] * (1.0 / 24), 0.0) * S + B * (1.0 / 120) * S * S;  // what s^4, s^5 add to c3
-  const double c3 = P[3] * (1.0 / 6) + c4;
+// of travel (P1 and P3 with the sign of that direction) and rem = B S^2 / 5!, B >= |P_def^(5)|:
+// the Taylor polynomial plus B s^5 / 5!, its terms above the cubic (quadratic) folded down with
+// s <= S.
+inline double side_upper(double P0, double P1, double P2, double P3, double P4, double rem, double S, double best) {
+  const double c4 = fmax_(P4 * (1.0 / 24), 0.0) * S + rem;  // what s^4, s^5 add to c3
+  const double c3 = P3 * (1.0 / 6) + c4;
   // The quadratic fold alone first: cheap, and often enough.
-  const double c2 = 0.5 * P[2] + fmax_(c3, 0.0) * S;
-  double q = fmax_(P[0], P[0] + S * (P[1] + S * c2));
-  // An interior maximum at -P[1] / (2 c2) in (0, S), tested without dividing.
-  if (c2 < 0.0 && P[1] > 0.0 && P[1] < -2.0 * c2 * S) q = P[0] - 0.25 * P[1] * P[1] / c2;
+  const double c2 = 0.5 * P2 + fmax_(c3, 0.0) * S;
+  double q = fmax_(P0, P0 + S * (P1 + S * c2));
+  // An interior maximum at -P1 / (2 c2) in (0, S), tested without dividing.
+  if (c2 < 0.0 && P1 > 0.0 && P1 < -2.0 * c2 * S) q = P0 - 0.25 * P1 * P1 / c2;
   if (q <= best) return q;
-  return fmin_(q, cubic_max(P[0], P[1], 0.5 * P[2], c3, S));
+  return fmin_(q, cubic_max(P0, P1, 0.5 * P2, c3, S));
 }
 
-// The same expansion seen from the right end of an interval, looking left.
-inline void reversed(const double P[kPower], double R[kPower]) {
-  for (int n = 0; n < kPower; ++n) R[n] = n % 2 ? -P[n] : P[n];
-}
-
-// An upper bound of P_def on [a, b] (the left half from a, the right half from b), or of its left
-// half alone when that is already above best.
+// An upper bound of P_def on [a, b] (the left half from a, the right half from b, looking left:
+// P' and P''' change sign), or of its left half alone when that is already above best.
 inline double power_upper(const PowerEnd& a, const PowerEnd& b, double B, double best) {
-  const double S = 0.5 * (b.t - a.t);
-  const double left = side_upper(a.P, B, S, best);
+  const double S = 0.5 * (b.t - a.t), rem = B * (1.0 / 120) * S * S;
+  const double left = side_upper(a.P[0], a.P[1], a.P[2], a.P[3], a.P[4], rem, S, best);
   if (left > best) return left;  // enough to go on: the right half need not be bounded
-  double Rb[kPower];
-  reversed(b.P, Rb);
-  return fmax_(left, side_upper(Rb, B, S, best));
+  return fmax_(left, side_upper(b.P[0], -b.P[1], b.P[2], -b.P[3], b.P[4], rem, S, best));
 }
 
 // Whether P_def'' < 0 on [a, b], from the expansions of P_def'' at both ends over each half.
