@@ -54,8 +54,10 @@ target_link_libraries(liftoff_core
   PUBLIC Threads::Threads)
 # -fno-math-errno: nothing here reads errno, and without it sqrt is a library call and sin, cos
 # and exp cannot be shared between expressions (results are unchanged: it only drops errno).
+# -fno-semantic-interposition: the library's own functions are not replaced at load time, so the
+# compiler may inline them into each other although the code is position independent.
 target_compile_options(liftoff_core PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -fno-math-errno>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -fno-math-errno -fno-semantic-interposition>)
 
 if(LIFTOFF_BUILD_TESTS)
   enable_testing()
