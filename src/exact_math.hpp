@@ -66,6 +66,38 @@ inline Cx expi(double x) {
     default: return {sn, -cs};
   }
 }
+// expi of two angles at once, lane by lane the operations of expi (so the same bits): the modal
+// ground form needs e^{i wd tau} and e^{i w tau} at every evaluation.
+inline void expi2(double x0, double x1, Cx& e0, Cx& e1) {
+  if (!(std::fabs(x0) <= 1e5) || !(std::fabs(x1) <= 1e5)) {
+    e0 = expi(x0);
+    e1 = expi(x1);
+    return;
+  }
+  const V2 x = {x0, x1};
+  const V2 n = (x * 0.63661977236758134308 + 6755399441055744.0) - 6755399441055744.0;
+  const V2 r = ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
+  const V2 z = r * r, z2 = z * z, z4 = z2 * z2;
+  const V2 sr = ((8.33333333332248946124e-03 + z * -1.98412698298579493134e-04) +
+                 z2 * (2.75573137070700676789e-06 + z * -2.50507602534068634195e-08)) +
+                z4 * 1.58969099521155010221e-10;
+  const V2 sn = r + z * r * (-1.66666666666666324348e-01 + z * sr);
+  const V2 cr = z * (((4.16666666666666019037e-02 + z * -1.38888888888741095749e-03) +
+                      z2 * (2.48015872894767294178e-05 + z * -2.75573143513906633035e-07)) +
+                     z4 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+  const V2 hz = 0.5 * z, w = 1.0 - hz;
+  const V2 cs = w + (((1.0 - w) - hz) + z * cr);
+  const auto quadrant = [](long q, double s, double c) -> Cx {
+    switch (q & 3) {
+      case 0: return {c, s};
+      case 1: return {-s, c};
+      case 2: return {-c, -s};
+      default: return {s, -c};
+    }
+  };
+  e0 = quadrant(static_cast<long>(n[0]), sn[0], cs[0]);
+  e1 = quadrant(static_cast<long>(n[1]), sn[1], cs[1]);
+}
 // e^x, inlined: x = n ln2 + r with ln2 in two parts (the first with 32 trailing zero bits, so
 // that n ln2_hi is exact), |r| <= ln2 / 2, e^r by its Taylor series to degree 13 (the first term
 // left out is below 5e-18 relative) and 2^n from its bits; within about an ulp of the

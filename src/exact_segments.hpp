@@ -127,7 +127,9 @@ class GroundSegment {
     if (modal_) {
       const GroundConstants& C = C_;
       const double tau = t - t0_;
-      const Cx el = exp_(-C.sigma * tau) * expi(C.wd * tau), ew = expi(C.w * tau), eth = eth0_ * ew;
+      Cx ed, ew;
+      expi2(C.wd * tau, C.w * tau, ed, ew);
+      const Cx el = exp_(-C.sigma * tau) * ed, eth = eth0_ * ew;
       // x - x_eq and v side by side: lanes of (P, Pv) and (Q, Qv).
       const V2 xv = (PPv_re_ * ew.im + PPv_im_ * ew.re) + (QQv_re_ * el.im + QQv_im_ * el.re);
       return Point{t, C.x_eq + xv[0], xv[1], eth.im, eth.re};

@@ -1,9 +1,11 @@
 // The exact solver's inline kernels (src/exact_math.hpp) against long-double references: e^x
-// and cos x + i sin x within about an ulp over the arguments the closed forms use and beyond.
+// and cos x + i sin x within about an ulp over the arguments the closed forms use and beyond;
+// expi2 (two angles at once) bit for bit against expi.
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "exact_math.hpp"
@@ -61,4 +63,31 @@ TEST_CASE("expi is within about an ulp of cos x + i sin x up to |x| = 1e5, and t
     CHECK(expi(x).im == std::sin(x));
   }
   CHECK(std::isnan(expi(NAN).re));
+}
+
+TEST_CASE("expi2 gives each of its two angles expi's bits", "[exact][math]") {
+  using liftoff::detail::exact::Cx;
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> wide(-1e5, 1e5), narrow(-10.0, 10.0);
+  const auto same = [](Cx a, Cx b) {
+    return std::memcmp(&a.re, &b.re, sizeof a.re) == 0 && std::memcmp(&a.im, &b.im, sizeof a.im) == 0;
+  };
+  long differing = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x0 = i % 2 ? wide(rng) : narrow(rng), x1 = i % 3 ? narrow(rng) : wide(rng);
+    Cx e0, e1;
+    liftoff::detail::exact::expi2(x0, x1, e0, e1);
+    differing += !same(e0, expi(x0)) + !same(e1, expi(x1));
+  }
+  CHECK(differing == 0);
+  // Either angle out of the kernels' range sends both to expi, the library for that one.
+  for (const double big : {2e5, double(INFINITY), double(NAN)}) {
+    Cx e0, e1;
+    liftoff::detail::exact::expi2(0.5, big, e0, e1);
+    CHECK(same(e0, expi(0.5)));
+    CHECK(same(e1, expi(big)));
+    liftoff::detail::exact::expi2(big, -0.25, e0, e1);
+    CHECK(same(e0, expi(big)));
+    CHECK(same(e1, expi(-0.25)));
+  }
 }
