@@ -30,9 +30,12 @@ GroundConstants::GroundConstants(const Model& M)
     inv_wd = 1.0 / wd;
   }
   X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
+  wk[0] = w0k[0] = 1.0;
   fwk[0] = F;
   awk[0] = A;
   for (int k = 1; k < kJet; ++k) {
+    wk[k] = wk[k - 1] * w;
+    w0k[k] = w0k[k - 1] * w0;
     fwk[k] = fwk[k - 1] * w;
     awk[k] = awk[k - 1] * w;
   }

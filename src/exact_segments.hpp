@@ -44,9 +44,9 @@ struct GroundConstants {
   // heavier damping and for the modal bounds (not finite at undamped resonance).
   Cx X{0, 0};
   double A;  // the actuator's amplitude
-  // The powers of w the jets use, once per case: F w^k (the forcing's derivatives) and A w^k (the
-  // actuator's, and their bounds).
-  double fwk[kJet], awk[kJet];
+  // The powers the jets and their bounds use, once per case: w^k, w0^k, F w^k (the forcing's
+  // derivatives) and A w^k (the actuator's).
+  double wk[kJet], w0k[kJet], fwk[kJet], awk[kJet];
   // Light damping away from resonance (|i w - lambda| >= w0 / 10): the driven segments take the
   // modal form, two complex exponentials with coefficients fixed per segment. Nearer resonance
   // the two grow as 1 / |i w - lambda| and cancel, and forced_light's divided differences keep
@@ -266,14 +266,11 @@ inline ModalBounds modal_bounds(const GroundConstants& C, const Point& p) {
     X = std::sqrt(C.X.re * C.X.re + C.X.im * C.X.im);
     XA = std::sqrt(XAre * XAre + C.X.im * C.X.im);
   }
-  double w0k = 1.0, wk = 1.0;
   for (int k = 0; k < kJet; ++k) {
-    b.D[k] = amp * w0k + X * wk;
-    b.DA[k] = amp * w0k + XA * wk;
+    b.D[k] = amp * C.w0k[k] + X * C.wk[k];
+    b.DA[k] = amp * C.w0k[k] + XA * C.wk[k];
     if (!(b.D[k] < kInf)) b.D[k] = kInf;  // NaN (undamped resonance) proves nothing
     if (!(b.DA[k] < kInf)) b.DA[k] = kInf;
-    w0k *= C.w0;
-    wk *= C.w;
   }
   return b;
 }
