@@ -194,12 +194,15 @@ bool Case::air_root(const AirSegment& seg, Point lo, Point hi, G&& g, Point& out
       fl = e;
     }
     if (last && e.past) break;
-    // Halley's step, or Newton's where the correction is large, and the error it leaves: about
-    // |f''^2 / (4 f'^2) - f''' / (6 f')| |step|^3 (Newton's: |f'' / (2 f')| step^2), taken 4 x.
-    const double r2 = e.d2 / e.d1, newton = -e.f / e.d1, den = 1.0 + 0.5 * newton * r2;
-    const bool halley = den > 0.5 && den < 2.0;
-    const double step = halley ? newton / den : newton, as = std::fabs(step);
-    const double left = halley ? 4.0 * std::fabs(0.25 * r2 * r2 - e.d3 / (6.0 * e.d1)) * as * as * as : 2.0 * std::fabs(r2) * as * as;
+    // Halley's step -2 f f' / (2 f'^2 - f f''), one division deep, or Newton's where the correction
+    // is large (the denominator outside (1, 4) f'^2); and the error it leaves, about |f''^2 / (4 f'^2)
+    // - f''' / (6 f')| |step|^3 = |3 f''^2 - 2 f' f'''| / (12 f'^2) |step|^3 (Newton's: |f'' / (2 f')|
+    // step^2), taken 4 x.
+    const double d1sq = e.d1 * e.d1, D = 2.0 * d1sq - e.f * e.d2;
+    const bool halley = D > d1sq && D < 4.0 * d1sq;
+    const double step = halley ? -2.0 * e.f * e.d1 / D : -e.f / e.d1, as = std::fabs(step);
+    const double left = halley ? std::fabs(3.0 * e.d2 * e.d2 - 2.0 * e.d1 * e.d3) / (3.0 * d1sq) * as * as * as
+                               : 2.0 * std::fabs(e.d2 / e.d1) * as * as;
     const double tol = 2e-16 * fmax_(1.0, q.t);
     if (e.past && as + left <= 2.0 * tol) break;  // already within round-off past the root
     last = left <= tol || e.f == 0.0;
