@@ -59,6 +59,9 @@ Outcome Case::ground_running(double t0, State s0) {
   const ModalBounds mb = modal_bounds(C_, p);
   const bool modal = mb.D[kTaylor] < kInf;
   const double B_modal = modal ? power_bound(M, mb.D, mb.DA) : kInf;
+  // Where even the modal bound on |x - x_eq| keeps x below 0 (by more than the evaluations'
+  // round-off), the segment cannot lift off: its steps only lay the power search's nodes.
+  const bool grounded = modal && C_.x_eq + mb.D[0] < 1e-12 * C_.x_eq;
   while (true) {
     const double rest = M.T - p.t;
     const double H = fmin_(h_cap_, rest);
@@ -67,16 +70,19 @@ Outcome Case::ground_running(double t0, State s0) {
       ground_norms(C_, j, Y);
       ground_bounds(C_, Y, H, j);
     }
-    // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(kTaylor)| <=
-    // D[kTaylor] over the horizon.
-    double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
-    for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
-    const double D_taylor = modal ? mb.D[kTaylor] : j.D[kTaylor];
-    const Step sx = taylor_step(p.t, c, D_taylor * kInvFactorial[kTaylor], H);
-    double h = sx.h;
-    // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
-    if (h < kStepFloor && !sx.newton) h = kStepFloor;
-    h = fmin_(h, rest);
+    double h = H;
+    if (!grounded) {
+      // Lift-off: the safe side is x < 0, so the tracked function is -x, with |x^(kTaylor)| <=
+      // D[kTaylor] over the horizon.
+      double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
+      for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
+      const double D_taylor = modal ? mb.D[kTaylor] : j.D[kTaylor];
+      const Step sx = taylor_step(p.t, c, D_taylor * kInvFactorial[kTaylor], H);
+      h = sx.h;
+      // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
+      if (h < kStepFloor && !sx.newton) h = kStepFloor;
+      h = fmin_(h, rest);
+    }
     const double t_new = h >= rest ? M.T : p.t + h;
     // The node's bound on P_def^(kPower) holds up to the next node (Gronwall's with a margin for
     // the rounding of t_new - p.t).
