@@ -70,7 +70,7 @@ inline bool concave(const PowerEnd& a, const PowerEnd& b, double B) {
 PowerEnd Case::power_at(const GroundSegment& seg, double t, double H, double& B) {
   const Point q = seg.at(t);
   Jet j;
-  ground_derivatives(C_, q, j);
+  ground_derivatives(C_, q, j, seg.modal());
   PowerEnd e{t, {}};
   j.power(M_, e.P);
   // A modal segment's nodes all carry its modal bound, which refine passes down (B = min of the
@@ -110,7 +110,7 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
     }
     const Point q = seg.at(t);
     Jet j;
-    ground_derivatives(C_, q, j);
+    ground_derivatives<kPower + 2>(C_, q, j);  // no bounds needed here
     double P[kPower];
     j.power(M_, P);
     if (P[0] > best) best = P[0];

@@ -277,12 +277,21 @@ inline ModalBounds modal_bounds(const GroundConstants& C, const Point& p) {
 
 // Ground derivatives while running: Eq. 1 differentiated, d[k+2] = F w^k sin(theta + k pi/2)
 // - 2 sigma d[k+1] - w0^2 d[k]; and the actuator's, x_a^(k) = A w^k sin(theta + k pi/2).
+// Orders k < n (kJet for Gronwall's bounds, whose norms reach x^(kJet - 1); kPower + 2 is all that
+// P_def's jet and the Taylor models read, enough where the modal bounds stand in for Gronwall's).
+template <int n = kJet>
 inline void ground_derivatives(const GroundConstants& C, const Point& p, Jet& j) {
+  static_assert(n >= kPower + 2 && n <= kJet, "P_def's jet reads x^(kPower + 1)");
   const double sk[4] = {p.s, p.c, -p.s, -p.c};
   j.d[0] = p.x - C.x_eq;
   j.d[1] = p.v;
-  for (int k = 0; k + 2 < kJet; ++k) j.d[k + 2] = C.fwk[k] * sk[k % 4] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
-  for (int k = 0; k < kJet; ++k) j.xa[k] = C.awk[k] * sk[k % 4];
+  for (int k = 0; k + 2 < n; ++k) j.d[k + 2] = C.fwk[k] * sk[k % 4] - 2.0 * C.sigma * j.d[k + 1] - C.w0sq * j.d[k];
+  for (int k = 0; k < n; ++k) j.xa[k] = C.awk[k] * sk[k % 4];
+}
+// The orders a segment's steps need: fewer where its modal bounds hold.
+inline void ground_derivatives(const GroundConstants& C, const Point& p, Jet& j, bool modal) {
+  if (modal) ground_derivatives<kPower + 2>(C, p, j);
+  else ground_derivatives(C, p, j);
 }
 
 // Bounds on |x^(k)| over [t, t + H] by Gronwall: the pair Y_k = (w0 d[k], d[k+1]) obeys

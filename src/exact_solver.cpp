@@ -23,6 +23,7 @@ long g_exact_evals = 0;  // closed-form evaluations, for profiling builds only
 namespace liftoff::detail::exact {
 
 static_assert(kTaylor < kJet, "the ground jet must bound the Taylor models' remainder");
+static_assert(kTaylor <= kPower + 2, "the modal segments' shorter jets must reach the Taylor models' order");
 
 namespace {
 
@@ -95,7 +96,7 @@ Outcome Case::ground_running(double t0, State s0) {
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
-    ground_derivatives(C_, q, j);
+    ground_derivatives(C_, q, j, modal);
     e.t = q.t;
     j.power(M, e.P);
     if (q.x > 0.0 || t_new == M.T) {
