@@ -52,8 +52,16 @@ Outcome Case::ground_running(double t0, State s0) {
   Point p = seg.start();
   Jet j;
   ground_derivatives(C_, p, j);
-  PowerEnd e{p.t, {}};
-  j.power(M, e.P);
+  // Each node is built where it stays, its jet written in place: one assembled on the stack and
+  // copied in would be read back in wider pieces than it was written, a store-forwarding stall.
+  // Its bound B follows once its step is known.
+  const auto add_node = [&](double t) {
+    PowerNode& n = nodes_.emplace_back();
+    n.e.t = t;
+    n.seg = si;
+    j.power(M, n.e.P);
+  };
+  add_node(p.t);
   // Where the segment has its modal form (zeta < 1 off undamped resonance), its modal bounds
   // hold over all of it: they serve every step, and the P_def^(kPower) bound is one number.
   // Elsewhere each step takes Gronwall's bounds for its own horizon.
@@ -92,15 +100,14 @@ Outcome Case::ground_running(double t0, State s0) {
       ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
       B = j.power_bound(M, C_);
     }
-    nodes_.push_back(PowerNode{e, B, si});
+    nodes_.back().B = B;
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
     sample_before(rec_, t_new, phase, seg);
     ground_derivatives(C_, q, j, modal);
-    e.t = q.t;
-    j.power(M, e.P);
+    add_node(q.t);
     if (q.x > 0.0 || t_new == M.T) {
-      nodes_.push_back(PowerNode{e, 0.0, si});
+      nodes_.back().B = 0.0;
       rec_.forcing_angle(q.t, q.s, q.c);  // for the event's rows
       if (q.x > 0.0) return Outcome{End::liftoff, q.t, State{0.0, q.v}};
       return Outcome{End::stop, M.T, q.state()};

@@ -27,7 +27,13 @@ void Recorder::sample(double t, State s, Phase p) {
 }
 
 void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa) {
-  out_.events.push_back(Event{kind, t, before, after});
+  // Written in place, field by field: an Event built on the stack and copied in would be read
+  // back in wider pieces than it was written (a store-forwarding stall at every event).
+  Event& ev = out_.events.emplace_back();
+  ev.kind = kind;
+  ev.t = t;
+  ev.before = before;
+  ev.after = after;
   // The supremum of P_def over the open interval (0, T) includes its one-sided limits at events.
   if (pb.running) power_candidate(t, before, pb);
   if (pa.running) power_candidate(t, after, pa);
@@ -63,12 +69,11 @@ void Recorder::liftoff(double t, State s) {
 }
 
 void Recorder::open_flight(double t, State s) {
-  Flight f;
+  Flight& f = out_.flights.emplace_back();  // in place, as add_event's events
   f.t_liftoff = t;
   f.v_takeoff = s.v;
   f.t_apex = t;
   f.apex = s.x;
-  out_.flights.push_back(f);
 }
 
 void Recorder::apex(double t, State s, Phase p) {
