@@ -56,8 +56,11 @@ target_link_libraries(liftoff_core
 # and exp cannot be shared between expressions (results are unchanged: it only drops errno).
 # -fno-semantic-interposition: the library's own functions are not replaced at load time, so the
 # compiler may inline them into each other although the code is position independent.
+# -fno-tree-slp-vectorize: GCC's straight-line vectorizer paired doubles passed in two registers
+# (a State's x and v) by storing both and reloading them as one, a store-forwarding stall at the
+# entry of every recorder call; the solver's pairs are written out (exact_math.hpp's V2).
 target_compile_options(liftoff_core PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -fno-math-errno -fno-semantic-interposition>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -fno-math-errno -fno-semantic-interposition -fno-tree-slp-vectorize>)
 
 if(LIFTOFF_BUILD_TESTS)
   enable_testing()

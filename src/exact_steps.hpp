@@ -249,7 +249,9 @@ inline bool near_crossing(double t, const double c[kTaylor], double R, double H,
 // a root (c[0] = 0, and c[1] = 0 too after a landing at rest) deflates the zero coefficients:
 // f = s^j (c_j + ...) keeps its sign while the bracket does. Nothing is proven (h = 0) when the
 // first non-zero coefficient is not positive, or for non-finite input.
-inline Step taylor_step(double t, const double c[kTaylor], double R, double H) {
+// Inlined into the stepping loop: a call would take the coefficients, just written, back
+// through memory in wider loads than they were stored with (a store-forwarding stall per step).
+[[gnu::always_inline]] inline Step taylor_step(double t, const double c[kTaylor], double R, double H) {
   int j = 0;
   while (j < 2 && c[j] == 0.0) ++j;
   if (!(c[j] > 0.0) || !(R >= 0.0)) {
