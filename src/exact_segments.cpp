@@ -23,11 +23,13 @@ GroundConstants::GroundConstants(const Model& M)
   if (regime == Regime::light) {
     lam = {-sigma, wd};
     d1 = {sigma, w - wd};  // i w - lambda: zero at exact resonance without damping
-    if (d1.re != 0.0 || d1.im != 0.0) inv_d1 = inverse(d1);
-    inv_d2 = inverse(Cx{sigma, w + wd});  // i w - conj(lambda): never small
-    inv_2iwd = inverse(Cx{0.0, 2.0 * wd});
     modal = std::sqrt(d1.re * d1.re + d1.im * d1.im) >= 0.1 * w0;
     inv_wd = 1.0 / wd;
+    if (!modal) {  // the divided differences' constants, used only off the modal form
+      if (d1.re != 0.0 || d1.im != 0.0) inv_d1 = inverse(d1);
+      inv_d2 = inverse(Cx{sigma, w + wd});  // i w - conj(lambda): never small
+      inv_2iwd = inverse(Cx{0.0, 2.0 * wd});
+    }
   }
   X = F * inverse(Cx{w0sq - w * w, 2.0 * sigma * w});
   wk[0] = w0k[0] = 1.0;
