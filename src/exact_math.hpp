@@ -38,63 +38,76 @@ inline Cx inverse(Cx a) {
 }
 // cos x + i sin x, inlined: Cody-Waite reduction by multiples of pi/2 (three parts, exact
 // products for |n| < 2^20) and fdlibm's kernels on |r| <= pi/4, within about an ulp of the
-// library's; libm beyond |x| = 1e5 (and for non-finite x).
-inline Cx expi(double x) {
-  if (!(std::fabs(x) <= 1e5)) return {std::cos(x), std::sin(x)};
-  // Round to nearest by the 1.5 * 2^52 shift: |x| <= 1e5 keeps the product far below 2^51.
-  const double n = (x * 0.63661977236758134308 + 6755399441055744.0) - 6755399441055744.0;
-  const double r = ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
-  const double z = r * r;
-  // The kernels' polynomials in z by Estrin's scheme (pairs, then z^2, z^4): half the chain of
-  // dependent operations of Horner's, and the same terms. The sine's (lane 0; its last pair is
-  // S6 + z * 0 = S6) and the cosine's (lane 1) side by side.
-  const double z2 = z * z, z4 = z2 * z2;
-  const V2 p01 = V2{8.33333333332248946124e-03, 4.16666666666666019037e-02} +
-                 z * V2{-1.98412698298579493134e-04, -1.38888888888741095749e-03};
-  const V2 p23 = V2{2.75573137070700676789e-06, 2.48015872894767294178e-05} +
-                 z * V2{-2.50507602534068634195e-08, -2.75573143513906633035e-07};
-  const V2 p45 = V2{1.58969099521155010221e-10, 2.08757232129817482790e-09} + z * V2{0.0, -1.13596475577881948265e-11};
-  const V2 poly = (p01 + z2 * p23) + z4 * p45;
-  const double sr = poly[0], cr = z * poly[1];
-  const double sn = r + z * r * (-1.66666666666666324348e-01 + z * sr);
-  const double hz = 0.5 * z, w = 1.0 - hz;
-  const double cs = w + (((1.0 - w) - hz) + z * cr);
-  switch (static_cast<long>(n) & 3) {
+// library's; libm beyond |x| = 1e5 (and for non-finite x). The pieces below serve expi (one
+// angle, the sine's and cosine's polynomials side by side) and expi2 (two angles side by side),
+// written once for T = double and T = V2.
+namespace expi_kernel {
+
+// fdlibm's __kernel_sin (S1, then S2-S6 in z = r^2) and __kernel_cos (C1-C6) coefficients.
+constexpr double S1 = -1.66666666666666324348e-01;
+constexpr double S[5] = {8.33333333332248946124e-03, -1.98412698298579493134e-04, 2.75573137070700676789e-06,
+                         -2.50507602534068634195e-08, 1.58969099521155010221e-10};
+constexpr double C[6] = {4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
+                         -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11};
+
+// x = n pi/2 + r: n rounded to nearest by the 1.5 * 2^52 shift (|x| <= 1e5 keeps the product far
+// below 2^51), r with pi/2 in three parts.
+template <class T>
+T quarter_turns(T x) {
+  return (x * 0.63661977236758134308 + 6755399441055744.0) - 6755399441055744.0;
+}
+template <class T>
+T reduce(T x, T n) {
+  return ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
+}
+// sin r and cos r from z = r^2 and the kernels' polynomials sr = S2 + S3 z + ... and cr = z (C1 +
+// C2 z + ...), each evaluated by Estrin's scheme (pairs, then z^2, z^4: half the chain of
+// dependent operations of Horner's, and the same terms).
+template <class T>
+void finish(T r, T z, T sr, T cr, T& sn, T& cs) {
+  sn = r + z * r * (S1 + z * sr);
+  const T hz = 0.5 * z, w = 1.0 - hz;
+  cs = w + (((1.0 - w) - hz) + z * cr);
+}
+// cos + i sin of r + q pi/2.
+inline Cx quadrant(long q, double sn, double cs) {
+  switch (q & 3) {
     case 0: return {cs, sn};
     case 1: return {-sn, cs};
     case 2: return {-cs, -sn};
     default: return {sn, -cs};
   }
 }
+
+}  // namespace expi_kernel
+
+inline Cx expi(double x) {
+  using namespace expi_kernel;
+  if (!(std::fabs(x) <= 1e5)) return {std::cos(x), std::sin(x)};
+  const double n = quarter_turns(x), r = reduce(x, n), z = r * r, z2 = z * z, z4 = z2 * z2;
+  // The sine's polynomial in lane 0 (its last pair S6 + z * 0 = S6) and the cosine's in lane 1.
+  const V2 p01 = V2{S[0], C[0]} + z * V2{S[1], C[1]}, p23 = V2{S[2], C[2]} + z * V2{S[3], C[3]};
+  const V2 p45 = V2{S[4], C[4]} + z * V2{0.0, C[5]};
+  const V2 poly = (p01 + z2 * p23) + z4 * p45;
+  double sn, cs;
+  finish(r, z, poly[0], z * poly[1], sn, cs);
+  return quadrant(static_cast<long>(n), sn, cs);
+}
 // expi of two angles at once, lane by lane the operations of expi (so the same bits): the modal
 // ground form needs e^{i wd tau} and e^{i w tau} at every evaluation.
 inline void expi2(double x0, double x1, Cx& e0, Cx& e1) {
+  using namespace expi_kernel;
   if (!(std::fabs(x0) <= 1e5) || !(std::fabs(x1) <= 1e5)) {
     e0 = expi(x0);
     e1 = expi(x1);
     return;
   }
   const V2 x = {x0, x1};
-  const V2 n = (x * 0.63661977236758134308 + 6755399441055744.0) - 6755399441055744.0;
-  const V2 r = ((x - n * 1.57079632673412561417e+00) - n * 6.07710050630396597660e-11) - n * 2.02226624871116645580e-21;
-  const V2 z = r * r, z2 = z * z, z4 = z2 * z2;
-  const V2 sr = ((8.33333333332248946124e-03 + z * -1.98412698298579493134e-04) +
-                 z2 * (2.75573137070700676789e-06 + z * -2.50507602534068634195e-08)) +
-                z4 * 1.58969099521155010221e-10;
-  const V2 sn = r + z * r * (-1.66666666666666324348e-01 + z * sr);
-  const V2 cr = z * (((4.16666666666666019037e-02 + z * -1.38888888888741095749e-03) +
-                      z2 * (2.48015872894767294178e-05 + z * -2.75573143513906633035e-07)) +
-                     z4 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
-  const V2 hz = 0.5 * z, w = 1.0 - hz;
-  const V2 cs = w + (((1.0 - w) - hz) + z * cr);
-  const auto quadrant = [](long q, double s, double c) -> Cx {
-    switch (q & 3) {
-      case 0: return {c, s};
-      case 1: return {-s, c};
-      case 2: return {-c, -s};
-      default: return {s, -c};
-    }
-  };
+  const V2 n = quarter_turns(x), r = reduce(x, n), z = r * r, z2 = z * z, z4 = z2 * z2;
+  const V2 sr = ((S[0] + z * S[1]) + z2 * (S[2] + z * S[3])) + z4 * S[4];
+  const V2 cr = z * (((C[0] + z * C[1]) + z2 * (C[2] + z * C[3])) + z4 * (C[4] + z * C[5]));
+  V2 sn, cs;
+  finish(r, z, sr, cr, sn, cs);
   e0 = quadrant(static_cast<long>(n[0]), sn[0], cs[0]);
   e1 = quadrant(static_cast<long>(n[1]), sn[1], cs[1]);
 }
