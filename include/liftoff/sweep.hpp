@@ -43,12 +43,13 @@ struct Grid {
 };
 
 /// Reads a Grid's cases in index order: at(index) after at(index - 1) is an increment of the list
-/// indices, where Grid::at divides the index by every list's size (about 3% of an exact case).
+/// indices, where Grid::at divides the index by every list's size (four dependent divisions).
 class GridCursor {
  public:
   /// A cursor on `grid`, which must outlive it and stay unchanged while it is used.
   explicit GridCursor(const Grid& grid) : grid_(&grid) {}
   /// The case at `index` (index < grid.size()), in any order; fastest when it follows the last.
+  /// The reference stays valid until the next call.
   const GridCase& at(std::size_t index);
 
  private:
