@@ -172,7 +172,11 @@ class GroundSegment {
 class AirSegment {
  public:
   AirSegment(const Model& M, double t0, State s0)
-      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v), s0_(expi(M.w * t0 + M.phi).im), c0_(expi(M.w * t0 + M.phi).re) {}
+      : M_(M), t0_(t0), x0_(s0.x), v0_(s0.v) {
+    const Cx e0 = expi(M.w * t0 + M.phi);  // the forcing angle at the start, once
+    s0_ = e0.im;
+    c0_ = e0.re;
+  }
 
   /// The state at t >= t0: x = x0 + v0 tau - g tau^2 / 2 - (m_a/m)(x_a(t) - x_a(t0) - x_a'(t0) tau).
   Point at(double t) const {

@@ -31,11 +31,15 @@ struct Model {
   Model(const RobotParams& robot, const Actuation& act)
       : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()),
         g(robot.g), e(robot.e), ma_m(m_a / m), c_m(c / m), k_m(k / m),
-        A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles),
-        // By the exact solver's inline e^{i x} (within an ulp of the library's sin and cos, and
-        // two library calls fewer per case).
-        sin_start(exact::expi(phi).im), cos_start(exact::expi(phi).re), sin_stop(exact::expi(2.0 * M_PI * N + phi).im),
-        cos_stop(exact::expi(2.0 * M_PI * N + phi).re) {}
+        A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles) {
+    // By the exact solver's inline e^{i x} (within an ulp of the library's sin and cos, and two
+    // library calls fewer per case), once for each angle.
+    const exact::Cx start = exact::expi(phi), stop = exact::expi(2.0 * M_PI * N + phi);
+    sin_start = start.im;
+    cos_start = start.re;
+    sin_stop = stop.im;
+    cos_stop = stop.re;
+  }
 
   /// Actuator position x_a(t) relative to the rod [m] (held at its end value once stopped).
   double xa(double t, bool running) const { return A * (running ? std::sin(w * t + phi) : sin_stop); }
