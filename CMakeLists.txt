@@ -30,17 +30,18 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 add_library(liftoff_core
-  src/actuation.cpp
-  src/check.cpp
-  src/cvode_solver.cpp
-  src/exact_power.cpp
-  src/exact_segments.cpp
-  src/exact_solver.cpp
-  src/recorder.cpp
-  src/result.cpp
-  src/robot.cpp
-  src/simulate.cpp
-  src/sweep.cpp src/min_amplitude.cpp
+  src/model/actuation.cpp
+  src/model/check.cpp
+  src/model/robot.cpp
+  src/cvode/cvode_solver.cpp
+  src/exact/exact_power.cpp
+  src/exact/exact_segments.cpp
+  src/exact/exact_solver.cpp
+  src/simulate/recorder.cpp
+  src/simulate/result.cpp
+  src/simulate/simulate.cpp
+  src/sweep/min_amplitude.cpp
+  src/sweep/sweep.cpp
 )
 add_library(liftoff::core ALIAS liftoff_core)
 set_target_properties(liftoff_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)

@@ -1,4 +1,4 @@
-#include "cvode_solver.hpp"
+#include "cvode/cvode_solver.hpp"
 
 #include <cvode/cvode_ls.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <limits>
 
-#include "recorder.hpp"
+#include "simulate/recorder.hpp"
 
 namespace liftoff::detail {
 

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "liftoff/simulate.hpp"
-#include "model.hpp"
-#include "sundials.hpp"
+#include "model/model.hpp"
+#include "cvode/sundials.hpp"
 
 namespace liftoff::detail {
 

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <vector>
 
-#include "exact_math.hpp"
-#include "exact_segments.hpp"
+#include "exact/exact_math.hpp"
+#include "exact/exact_segments.hpp"
 #include "liftoff/simulate.hpp"
-#include "model.hpp"
-#include "recorder.hpp"
+#include "model/model.hpp"
+#include "simulate/recorder.hpp"
 
 namespace liftoff::detail::exact {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "exact_case.hpp"
+#include "exact/exact_case.hpp"
 
 namespace liftoff::detail::exact {
 

@@ -1,4 +1,4 @@
-#include "exact_segments.hpp"
+#include "exact/exact_segments.hpp"
 
 #include <cmath>
 

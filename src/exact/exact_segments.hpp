@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "exact_math.hpp"
-#include "model.hpp"
+#include "exact/exact_math.hpp"
+#include "model/model.hpp"
 
 #ifdef LIFTOFF_EXACT_COUNT
 namespace liftoff::detail {

@@ -1,14 +1,14 @@
-#include "exact_solver.hpp"
+#include "exact/exact_solver.hpp"
 
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <tuple>
 
-#include "exact_case.hpp"
-#include "exact_segments.hpp"
-#include "exact_steps.hpp"
-#include "recorder.hpp"
+#include "exact/exact_case.hpp"
+#include "exact/exact_segments.hpp"
+#include "exact/exact_steps.hpp"
+#include "simulate/recorder.hpp"
 
 #ifdef LIFTOFF_EXACT_COUNT
 namespace liftoff::detail {

@@ -4,7 +4,7 @@
 // exactly and every event time is isolated by steps that provably contain no crossing.
 
 #include "liftoff/simulate.hpp"
-#include "model.hpp"
+#include "model/model.hpp"
 
 namespace liftoff::detail {
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "exact_math.hpp"
+#include "exact/exact_math.hpp"
 
 // Root isolation, in brief. The tracked function f (-x on a running ground segment; the air
 // has closed-form critical points instead, exact_solver.cpp) is known at a point to order 5

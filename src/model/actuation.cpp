@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "check.hpp"
+#include "model/check.hpp"
 
 namespace liftoff {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "exact_math.hpp"
+#include "exact/exact_math.hpp"
 #include "liftoff/actuation.hpp"
 #include "liftoff/result.hpp"
 #include "liftoff/robot.hpp"

@@ -4,7 +4,7 @@
 
 #include "liftoff/result.hpp"
 #include "liftoff/simulate.hpp"
-#include "model.hpp"
+#include "model/model.hpp"
 
 namespace liftoff::detail {
 

@@ -3,11 +3,11 @@
 #include <cmath>
 #include <memory>
 
-#include "check.hpp"
-#include "cvode_solver.hpp"
-#include "exact_solver.hpp"
+#include "model/check.hpp"
+#include "cvode/cvode_solver.hpp"
+#include "exact/exact_solver.hpp"
 #include "liftoff/error.hpp"
-#include "model.hpp"
+#include "model/model.hpp"
 
 namespace liftoff {
 

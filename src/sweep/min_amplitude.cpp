@@ -2,10 +2,10 @@
 #include <cmath>
 #include <limits>
 
-#include "check.hpp"
+#include "model/check.hpp"
 #include "liftoff/sweep.hpp"
-#include "parallel.hpp"
-#include "worker_simulators.hpp"
+#include "sweep/parallel.hpp"
+#include "sweep/worker_simulators.hpp"
 
 namespace liftoff {
 

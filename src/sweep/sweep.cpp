@@ -13,10 +13,10 @@
 
 #include <unistd.h>
 
-#include "check.hpp"
+#include "model/check.hpp"
 #include "liftoff/error.hpp"
-#include "parallel.hpp"
-#include "worker_simulators.hpp"
+#include "sweep/parallel.hpp"
+#include "sweep/worker_simulators.hpp"
 
 namespace liftoff {
 namespace {

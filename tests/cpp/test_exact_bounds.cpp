@@ -1,5 +1,5 @@
 // The derivative bounds behind the exact solver's safe steps and its power search
-// (src/exact_segments.hpp), checked against the derivatives themselves sampled along driven
+// (src/exact/exact_segments.hpp), checked against the derivatives themselves sampled along driven
 // ground segments: a bound that fails anywhere would let a step skip a root.
 
 #include <catch2/catch.hpp>
@@ -8,8 +8,8 @@
 #include <cmath>
 
 #include "core_support.hpp"
-#include "exact_segments.hpp"
-#include "model.hpp"
+#include "exact/exact_segments.hpp"
+#include "model/model.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// The exact solver's inline kernels (src/exact_math.hpp) against long-double references: e^x
+// The exact solver's inline kernels (src/exact/exact_math.hpp) against long-double references: e^x
 // and cos x + i sin x within about an ulp over the arguments the closed forms use and beyond;
 // expi2 (two angles at once) bit for bit against expi.
 
@@ -8,7 +8,7 @@
 #include <cstring>
 #include <random>
 
-#include "exact_math.hpp"
+#include "exact/exact_math.hpp"
 
 namespace {
 

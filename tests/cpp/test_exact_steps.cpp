@@ -1,11 +1,11 @@
-// The exact solver's root-isolation kernel (src/exact_steps.hpp) on functions whose roots are
+// The exact solver's root-isolation kernel (src/exact/exact_steps.hpp) on functions whose roots are
 // known: a step never passes the first root, and the final step lands just past it.
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
-#include "exact_steps.hpp"
+#include "exact/exact_steps.hpp"
 
 namespace {
 
