@@ -14,7 +14,7 @@
 namespace liftoff::detail::exact {
 
 // How a segment ended.
-enum class End { liftoff, touchdown, stop, energy, time_limit, event_limit, step_limit };
+enum class End { liftoff, touchdown, stop, energy, time_limit, event_limit, step_limit, nonfinite };
 
 // The end of a segment: when, and the state there (before any jump).
 struct Outcome {
@@ -77,6 +77,14 @@ class Case {
   Point polish_flat(double lo, double hi, double fhi, double p, double guess, F&& f);
   // Closed-form evaluations are the unit of work, bounded by max_steps like CVODE's steps.
   bool over_steps() { return ++evals_ > o_.max_steps; }
+  // False, with what_ naming it, where a value the stepping relies on is not finite: an overflow
+  // (or NaN) leaves no bound to step by, so the case ends there instead of creeping on at the
+  // step floor until max_steps.
+  bool finite(double value, const char* what) {
+    if (std::isfinite(value)) return true;
+    nonfinite_ = what;
+    return false;
+  }
 
   const Model& M_;
   const SolverOptions& o_;
@@ -86,6 +94,7 @@ class Case {
   double t_limit_, h_cap_;
   long evals_ = 0;
   bool search_stopped_ = false;  // the power search ran out of max_steps
+  const char* nonfinite_ = "";   // what was not finite, for End::nonfinite
   // The running ground segments and the nodes their event stepping evaluated, for the power
   // search after the case (thread-local buffers, reused from case to case).
   std::vector<GroundSegment>& segs_ = tl_segments();

@@ -184,7 +184,8 @@ void Case::power_search() {
   // maximum inside a provably concave interval is polished. The interval next to the largest node
   // value, on the side P_def rises to, goes first, so that the best value is high early.
   const std::size_t n = nodes_.size();
-  if (n == 0) return;
+  // A case that met a non-finite value has no trustworthy nodes to search between.
+  if (n == 0 || nonfinite_[0] != '\0') return;
   double& best = out_.peak_power;
   std::size_t k = 0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <tuple>
 
@@ -75,6 +76,7 @@ Outcome Case::ground_running(double t0, State s0) {
   // round-off), the segment cannot lift off: its steps only lay the power search's nodes.
   const bool grounded = modal && C_.x_eq + mb.D[0] < 1e-12 * C_.x_eq;
   while (true) {
+    if (!finite(p.x, "x") || !finite(p.v, "v")) return Outcome{End::nonfinite, p.t, p.state()};
     const double rest = M.T - p.t;
     const double H = fmin_(h_cap_, rest);
     double Y[kNorms];
@@ -89,6 +91,7 @@ Outcome Case::ground_running(double t0, State s0) {
       double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
       for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
       const double D_taylor = modal ? mb.D[kTaylor] : j.D[kTaylor];
+      if (!finite(D_taylor, "bound on x's Taylor remainder")) return Outcome{End::nonfinite, p.t, p.state()};
       const Step sx = taylor_step(p.t, c, D_taylor * kInvFactorial[kTaylor], H);
       h = sx.h;
       // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
@@ -103,6 +106,7 @@ Outcome Case::ground_running(double t0, State s0) {
       ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
       B = j.power_bound(M, C_);
     }
+    if (!finite(B, "bound on P_def's derivative")) return Outcome{End::nonfinite, p.t, p.state()};
     nodes_.back().B = B;
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
@@ -266,6 +270,10 @@ Outcome Case::air_running(double t0, State s0) {
       break;
     }
     const Point b = seg.at(tb);
+    if (!finite(b.x, "x") || !finite(b.v, "v")) {
+      o = Outcome{End::nonfinite, b.t, b.state()};
+      break;
+    }
     if (rising ? b.v <= 0.0 : b.v >= 0.0) {
       // v crosses 0 in (a, b]: its root r splits [a, b] into two monotone parts of x.
       const double sg = rising ? 1.0 : -1.0;
@@ -374,6 +382,7 @@ Outcome Case::ground_stopped(double t0, State s0) {
     const double thi = fmin_(te, t_limit_);
     if (over_steps()) return Outcome{End::step_limit, lo.t, lo.state()};
     const Point hi = seg.at(thi);
+    if (!finite(hi.x, "x") || !finite(hi.v, "v")) return Outcome{End::nonfinite, hi.t, hi.state()};
     // thi is a turning point (v = 0) unless it is the time limit; |x''| there sets the guess.
     const bool turning = te < t_limit_;
     const double a = std::fabs(C_.w0sq * (hi.x - C_.x_eq) + 2.0 * C_.sigma * hi.v);
@@ -394,6 +403,7 @@ Outcome Case::ground_stopped(double t0, State s0) {
       return Outcome{End::liftoff, q.t, State{0.0, q.v}};
     }
     const double Ehi = M.energy(hi.x, hi.v);
+    if (!finite(Ehi, "energy")) return Outcome{End::nonfinite, hi.t, hi.state()};
     if (Ehi <= 0.0) {
       const auto fe = [&](double t, double& f, double& df) {
         const Point q = seg.at(t);
@@ -436,6 +446,11 @@ void Case::run() {
   const auto event_limit = [&](double te) {
     rec_.finish(Status::event_limit, te, "more than max_events = " + std::to_string(o_.max_events) + " events");
   };
+  const auto nonfinite = [&](double te) {
+    char at[40];
+    std::snprintf(at, sizeof at, " at t = %.17g s", te);
+    rec_.finish(Status::solver_failure, te, std::string("non-finite value: ") + nonfinite_ + at);
+  };
   while (true) {
     if (rec_.events() > o_.max_events) return event_limit(t);
     const Outcome o = !phase.running ? ground_stopped(t, s) : phase.ground ? ground_running(t, s) : air_running(t, s);
@@ -447,6 +462,8 @@ void Case::run() {
       case End::step_limit:
         rec_.finish(Status::step_limit, o.t, "more than max_steps = " + std::to_string(o_.max_steps) + " steps");
         return;
+      case End::nonfinite:
+        return nonfinite(o.t);
       case End::liftoff:
         if (lift_off(o.t, o.s, phase)) return;
         break;
@@ -469,7 +486,9 @@ void Case::run() {
           rec_.finish_ballistic(M.T, after);
           return;
         }
-        if (M.energy(after.x, after.v) <= 0.0) {
+        const double E = M.energy(after.x, after.v);
+        if (!finite(E, "energy")) return nonfinite(M.T);
+        if (E <= 0.0) {
           rec_.closing_event(EventKind::energy_exhausted, M.T, after, phase);
           rec_.finish(Status::ok, M.T);
           return;

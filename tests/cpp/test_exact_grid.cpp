@@ -2,7 +2,6 @@
 // the stored regression table, and (hidden) its timing on the paper grid.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -202,18 +201,4 @@ TEST_CASE("the exact results of 14 named cases match the stored regression table
     ++n;
   }
   CHECK(n == 14);
-}
-
-TEST_CASE("timing: exact method on the paper grid, single thread (run by hand)", "[.timing]") {
-  const RobotParams robot;
-  Simulator ex(exact_options());
-  JumpResult r;
-  double best = INFINITY;
-  for (int rep = 0; rep < 5; ++rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < 112; ++i)
-      for (int j = 0; j < 60; ++j) ex.run(robot, drive(paper_frequency(i), paper_phase(j)), r);
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  WARN("exact, paper grid (6720 cases), best of 5: " << best * 1e3 << " ms, " << best / 6720 * 1e6 << " us/case");
 }

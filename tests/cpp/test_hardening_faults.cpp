@@ -1,10 +1,10 @@
 // Hardening, solver faults: each non-ok status is reachable and says why (step limit, event
 // limit, time limit, CVODE failure with the flag's name); such a case inside a sweep keeps its
 // row and status while the other rows equal standalone runs; and parameters that overflow
-// during integration end with a status in bounded time, not an endless loop.
+// during integration end with a status at their first non-finite value, not in an endless loop.
+// Bounds are asserted as counts of steps and events, never as seconds.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <cstring>
 #include <optional>
 #include <cmath>
@@ -183,36 +183,48 @@ std::vector<OverflowRow> overflow_table() {
   };
 }
 
-// Runs one overflowing case and checks it ends with a status within 5 s.
+// Runs one case that must end with a status, never hang: it may not use more work than the
+// solver's own limits allow (max_steps evaluations, plus the one that finds them exceeded, and
+// max_events), so a loop that creeps on at the step floor shows up as a count, not as a clock.
 JumpResult run_bounded(const OverflowRow& row, Method m) {
-  const auto start = std::chrono::steady_clock::now();
   JumpResult r;
   REQUIRE_NOTHROW(r = simulate(row.robot, row.act, with_method(m, row.options)));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  CHECK(seconds < 5.0);
-  INFO("status " << to_string(r.status) << ": " << r.message);
+  INFO("status " << to_string(r.status) << ": " << r.message << ", " << r.stats.steps << " steps, "
+                 << r.events.size() << " events");
+  CHECK(r.stats.steps <= row.options.max_steps + 2);
+  CHECK(r.events.size() <= std::size_t(row.options.max_events) + 2);
   if (r.status != Status::ok) CHECK_FALSE(r.message.empty());
   return r;
 }
 
+// An overflow ends the case at the first non-finite value: CVODE's root functions meet it within
+// about 110 steps in these rows (of max_steps = 200000), the exact method in its first segment.
+// Before, the exact method crept on at its step floor for all of max_steps (4.7 s for A = 1e300
+// at 1 mHz).
+constexpr long kOverflowSteps = 200;
+
 }  // namespace
 
-TEST_CASE("faults: non-finite right-hand sides and root functions end with a status, in bounded time",
+TEST_CASE("faults: non-finite right-hand sides and root functions end with a status at the first non-finite value",
           "[hardening][faults]") {
   for (const OverflowRow& row : overflow_table()) {
     INFO(row.name << ", cvode");
     const JumpResult r = run_bounded(row, Method::cvode);
     CHECK(r.status == Status::solver_failure);
     CHECK_THAT(r.message, Catch::StartsWith(std::string(row.cvode_flag) + ": "));
+    CHECK(r.stats.steps <= kOverflowSteps);
   }
 }
 
 // These hung in the exact solver's peak-power refinement between b78a323 and cf2eef3 (NaN/inf
 // bounds never pruned, recursion unbounded by max_steps).
-TEST_CASE("exact: overflowing cases end with a status in bounded time", "[hardening][faults][exact]") {
+TEST_CASE("exact: overflowing cases end with a status at the first non-finite value", "[hardening][faults][exact]") {
   for (const OverflowRow& row : overflow_table()) {
     INFO(row.name << ", exact");
-    run_bounded(row, Method::exact);
+    const JumpResult r = run_bounded(row, Method::exact);
+    CHECK(r.status == Status::solver_failure);
+    CHECK_THAT(r.message, Catch::StartsWith("non-finite value: "));
+    CHECK(r.stats.steps <= 10);  // closed-form evaluations: the overflow is met in the first segment
   }
 }
 

@@ -97,18 +97,26 @@ TEST_CASE("progress is reported from the calling thread, rising to the total", "
 }
 
 TEST_CASE("a cancel flag stops the sweep between cases and says which cases are done", "[sweep][cancel]") {
-  // Ten cycles make each case take ~1 ms, so the first progress call comes long before the end.
+  // Ten cycles make each case take ~1 ms. The first progress call raises the flag; claims of one
+  // case each, so that after it each of the two workers finishes at most the case it is in. No
+  // clock is read: on a busy machine the first call only comes later, and the bound still holds.
   Grid grid = coarse_paper_grid(20, 20);
   grid.cycles = {10.0};
   std::atomic<bool> cancel{false};
   liftoff::SweepOptions options;
   options.threads = 2;
+  options.chunk = 1;
   options.cancel = &cancel;
   options.progress_interval = 0.001;
-  options.progress = [&](std::size_t, std::size_t) { cancel = true; };
+  std::size_t done_at_flag = grid.size();
+  options.progress = [&](std::size_t done, std::size_t) {
+    if (!cancel) done_at_flag = done;
+    cancel = true;
+  };
   const liftoff::SweepResult partial = liftoff::run_sweep(grid, {}, {}, options);
   CHECK(partial.cancelled);
   CHECK(partial.n_done < grid.size());
+  CHECK(partial.n_done <= done_at_flag + 2);
   std::size_t marked = 0;
   for (std::uint8_t d : partial.done) marked += d;
   CHECK(marked == partial.n_done);

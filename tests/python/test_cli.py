@@ -122,6 +122,7 @@ def test_bad_arguments_exit_2_with_a_message(argv, names, capsys, tmp_path, monk
 
 
 def test_console_script_error_has_no_traceback():
+    # timeout: a hang guard only (the command exits in about 1 s; 60 s is over 10 x that).
     done = subprocess.run([sys.executable, "-m", "liftoff", "simulate", "--frequency", "0", "--phase", "0"],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2

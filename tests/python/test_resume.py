@@ -45,13 +45,14 @@ def test_sigkill_part_way_then_resume_equals_a_clean_run(tmp_path):
     command = [sys.executable, "-m", "liftoff", "sweep", *KILL_GRID, "--out", str(out), "--chunk", "500", "--quiet"]
     process = subprocess.Popen(command + ["--threads", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
+        # Guards against a hang only: 5 parts take about 0.4 s, so 30 s is over 50 x that.
         deadline = time.monotonic() + 30
         while (not out.is_dir() or len(parts(out)) < 5) and process.poll() is None and time.monotonic() < deadline:
             time.sleep(0.005)
         assert process.poll() is None, "the sweep finished (or failed) before it could be killed: " + \
             process.stderr.read().decode()
         process.send_signal(signal.SIGKILL)
-        process.wait(timeout=10)
+        process.wait(timeout=10)  # a hang guard: a killed process is reaped in milliseconds
     finally:
         if process.poll() is None:
             process.kill()
@@ -65,6 +66,7 @@ def test_sigkill_part_way_then_resume_equals_a_clean_run(tmp_path):
     partial = read_sweep(out, allow_partial=True)
     assert not partial.attrs["complete"] and 0 < len(partial) < 20_000 and partial.index.is_monotonic_increasing
 
+    # Hang guards, as below: the rest of the sweep takes about 3 s, 60 s is 20 x that.
     done = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert "kept" in done.stderr
@@ -168,6 +170,7 @@ def test_resume_refuses_a_directory_without_manifest_and_csv(tmp_path, capsys):
 def test_subprocess_mismatch_exits_2_with_one_line(tmp_path):
     out = tmp_path / "grid.parquet"
     write_sweep(out, 8.0, [0.0, 1.0], progress=False)
+    # timeout: a hang guard only (the command exits in about 1 s; 60 s is over 10 x that).
     done = subprocess.run([sys.executable, "-m", "liftoff", "sweep", "--frequency", "9", "--phase", "0,1",
                            "--out", str(out), "--resume", "--quiet"], capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "Traceback" not in done.stderr

@@ -4,7 +4,6 @@ import math
 import os
 import signal
 import threading
-import time
 
 import numpy as np
 import pandas as pd
@@ -90,17 +89,39 @@ def test_min_amplitude_dataframe():
         liftoff.min_amplitude([5.0, float("nan")], 0.0, progress=False)
 
 
-def test_ctrl_c_stops_a_sweep_within_a_second():
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-    start = time.perf_counter()
-    timer.start()
+def test_ctrl_c_stops_a_sweep_at_the_next_progress_tick():
+    # Tens of seconds of work if it were not interrupted. The signal is sent from a timer started
+    # by the first progress tick, so it lands while the C++ sweep runs without the GIL; the core
+    # checks for it before each later tick, so at most one tick may pass after it (the timer
+    # thread and the tick can race), and the sweep has not finished. Counts, not seconds: a busy
+    # machine only spaces the ticks out.
+    frequency, phase = np.linspace(2, 30, 100), np.linspace(0, 6, 100)
+    ticks: list[int] = []
+    sent: list[int] = []
+
+    def interrupt() -> None:
+        sent.append(len(ticks))
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(0.05, interrupt)
+
+    def progress(done: int, total: int) -> None:
+        ticks.append(done)
+        if len(ticks) == 1:
+            timer.start()
+
     try:
         with pytest.raises(KeyboardInterrupt):
-            # Tens of seconds of work if it were not interrupted.
-            liftoff.sweep(np.linspace(2, 30, 100), np.linspace(0, 6, 100), cycles=10, progress=False)
+            _core._sweep(
+                frequency=frequency, phase=phase, amplitude=np.array([0.004]), cycles=np.array([10.0]),
+                robots=None, method="cvode", threads=None, rtol=None, atol=None, progress=progress,
+            )
     finally:
         timer.cancel()
-    assert time.perf_counter() - start < 1.3
+        timer.join()
+    assert len(sent) == 1, "the interrupt was never sent"
+    assert len(ticks) - sent[0] <= 1
+    assert ticks[-1] < len(frequency) * len(phase)
 
 
 def test_progress_false_prints_nothing(capsys):
