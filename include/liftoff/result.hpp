@@ -69,7 +69,8 @@ struct Trajectory {
   std::vector<double> x_a;      ///< actuator position relative to the rod, x_a [m]
   std::vector<double> xa_dot;   ///< x_a' [m/s]
   std::vector<double> xA_dot;   ///< absolute actuator velocity x_A' = v + x_a' [m/s]
-  std::vector<double> p_def;    ///< deformation power P_def [W]
+  std::vector<double> p_def;    ///< deformation power P_def = mu x_a' x_a'' (centre-of-mass frame) [W]
+  std::vector<double> p_def_lab;  ///< P_def with lab-frame velocities, m_p x'' x' + m_a x_A'' x_A' [W]
   std::vector<double> p_ext;    ///< power of the external forces F_ext v_cm [W]
   std::vector<std::uint8_t> on_ground;  ///< 1 on the ground, 0 airborne
 
@@ -98,7 +99,8 @@ struct JumpResult {
   double v_takeoff = nan;        ///< rod velocity at that lift-off [m/s]
   double flight_time = nan;      ///< air time of the highest flight [s]
   double h_tof = nan;            ///< g flight_time^2 / 8, the height from time of flight [m]
-  double peak_power = 0.0;       ///< max of P_def over 0 < t < T, impulses left out [W]
+  double peak_power = 0.0;       ///< max of P_def = mu x_a' x_a'' (centre-of-mass frame) over 0 < t < T, impulses left out, 0 if never positive [W]
+  double peak_power_lab = 0.0;   ///< the same for P_def with lab-frame velocities, x_p = x, x_A = x + x_a [W]
   double work = 0.0;             ///< work of spring, damper and gravity on the centre of mass over [0, T] [J]
   double t_end = nan;            ///< time the case ended [s]
   Status status = Status::ok;    ///< ok, or why the case did not finish

@@ -90,7 +90,8 @@ struct SweepResult {
   std::vector<double> v_takeoff;         ///< rod velocity at that lift-off [m/s]
   std::vector<double> flight_time;       ///< air time of the highest flight [s]
   std::vector<double> h_tof;             ///< g flight_time^2 / 8 [m]
-  std::vector<double> peak_power;        ///< max P_def over 0 < t < T [W]
+  std::vector<double> peak_power;        ///< max P_def = mu x_a' x_a'' (centre-of-mass frame) over 0 < t < T [W]
+  std::vector<double> peak_power_lab;    ///< the same with lab-frame velocities [W]
   std::vector<double> work;              ///< work on the centre of mass over [0, T] [J]
   std::vector<double> t_end;             ///< time the case ended [s]
   std::vector<Status> status;            ///< ok or why the case did not finish (one byte)
@@ -101,7 +102,7 @@ struct SweepResult {
   bool cancelled = false;                ///< true if the cancel flag stopped the sweep early
 
   /// Bytes of column storage per case [bytes] (messages not counted).
-  static constexpr std::size_t bytes_per_case = 9 * sizeof(double) + sizeof(std::int32_t) +
+  static constexpr std::size_t bytes_per_case = 10 * sizeof(double) + sizeof(std::int32_t) +
                                                 sizeof(Mode) + sizeof(Status) + sizeof(std::uint32_t) +
                                                 sizeof(std::uint8_t);
   /// Number of rows.

@@ -92,6 +92,8 @@ class Trajectory:
     @property
     def p_def(self) -> npt.NDArray[np.float64]: ...
     @property
+    def p_def_lab(self) -> npt.NDArray[np.float64]: ...
+    @property
     def p_ext(self) -> npt.NDArray[np.float64]: ...
     @property
     def on_ground(self) -> npt.NDArray[np.bool_]: ...
@@ -108,6 +110,7 @@ class Result:
     flight_time: float
     h_tof: float
     peak_power: float
+    peak_power_lab: float
     work: float
     t_end: float
     status: str

@@ -216,24 +216,27 @@ def _peak_power(results: StudyResults) -> list[Claim]:
         return [Claim("the stutter jump needs nearly an order of magnitude less peak power",
                       "no stutter or no single maximum of h*(φ)", False, "both maxima exist")]
     ratio = top_single["peak_power"] / top_stutter["peak_power"]
+    lab = top_single["peak_power_lab"] / top_stutter["peak_power_lab"]
     a = results.config.amplitude
     p_single = float(deformation_power_formula(top_single["frequency"], a, results.robot))
     p_stutter = float(deformation_power_formula(top_stutter["frequency"], a, results.robot))
+    worst = max(abs(top_single["peak_power"] / p_single - 1.0), abs(top_stutter["peak_power"] / p_stutter - 1.0))
     return [
         Claim(
-            "the stutter jump needs nearly an order of magnitude less peak power (P_def as MODEL.md defines it)",
+            "the stutter jump needs nearly an order of magnitude less peak power (P_def in the centre-of-mass "
+            "frame, MODEL.md)",
             f"peak P_def at the two maxima: single {top_single['peak_power']:.3f} W, stutter "
-            f"{top_stutter['peak_power']:.3f} W; "
-            f"ratio {ratio:.2f}",
+            f"{top_stutter['peak_power']:.3f} W; ratio {ratio:.2f} (with lab-frame velocities: "
+            f"{top_single['peak_power_lab']:.3f} W and {top_stutter['peak_power_lab']:.3f} W, ratio {lab:.2f})",
             bool(ratio >= NEAR_ORDER),
             f"ratio single / stutter ≥ {NEAR_ORDER:g}",
         ),
         Claim(
-            "the same, with the paper's closed form 4π³ (m_a m_p/m) A² f³ at each optimum",
+            "the peak power is the paper's closed form 4π³ (m_a m_p/m) A² f³",
             f"single {p_single:.3f} W (f = {top_single['frequency']:.2f} Hz), stutter {p_stutter:.3f} W "
-            f"(f = {top_stutter['frequency']:.2f} Hz); ratio {p_single / p_stutter:.2f}",
-            bool(p_single / p_stutter >= NEAR_ORDER),
-            f"ratio single / stutter ≥ {NEAR_ORDER:g}",
+            f"(f = {top_stutter['frequency']:.2f} Hz); largest relative difference from peak_power {worst:.1e}",
+            bool(worst <= 1e-12),
+            "relative difference ≤ 1e-12 (exact for N ≥ 1/2: the drive then spans a maximum)",
         ),
     ]
 

@@ -26,6 +26,7 @@ SHOWCASE_FIELDS = (
     ("flight_time", "s"),
     ("h_tof", "m"),
     ("peak_power", "W"),
+    ("peak_power_lab", "W"),
     ("work", "J"),
     ("status", ""),
 )

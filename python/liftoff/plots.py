@@ -192,6 +192,8 @@ def optima(df: pd.DataFrame, f0: Optional[float] = None, fig: Any = None, robot:
         axes[0].axhline(10 * amplitude * 1e3, color="k", ls=":", lw=1, label="$10A$")
         axes[3].plot(phase, best["p_def_formula"], color="k", ls="--", lw=1,
                      label="$4\\pi^3 (m_a m_p/m) A^2 f^{*3}$")
+    if "peak_power_lab" in best.columns:
+        axes[3].plot(phase, best["peak_power_lab"].to_numpy(), color="#999999", lw=1, label="lab-frame velocities")
     axes[1].axhline(1.0, color="k", ls="-.", lw=1, label="$f_0$")
     axes[3].set_yscale("log")
     for ax in axes:

@@ -23,7 +23,8 @@ FIGURES = {
     "fig2_height_map.png": "Fig. 2: jump height over drive frequency and phase offset (A = {A} mm, N = {N}), jump-mode "
                            "regions outlined.",
     "fig3_optima.png": "Fig. 3: at each phase, the highest jump over f, the f/f0 where it occurs, its time to "
-                       "lift-off and its peak deformation power (dashed: the paper's closed form).",
+                       "lift-off and its peak deformation power in the centre-of-mass frame (dashed: the paper's "
+                       "closed form; grey: with lab-frame velocities).",
     "fig4_trajectories.png": "Fig. 4: |absolute actuator velocity| and power input by external forces at φ = {phi}.",
     "amin.png": "Minimum lift-off amplitude A_min(f) for N = {N} and for continuous driving (N = {Nc}).",
 }

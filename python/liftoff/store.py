@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 FORMAT = "liftoff-sweep-dataset"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: peak_power in the centre-of-mass frame, peak_power_lab added
 MANIFEST = "_manifest.json"
 DEFAULT_CHUNK = 50_000
 _PART_KEY = b"liftoff.part"

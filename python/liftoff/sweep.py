@@ -30,6 +30,7 @@ RESULT_COLUMNS = (
     "flight_time",
     "h_tof",
     "peak_power",
+    "peak_power_lab",
     "work",
     "t_end",
     "status",

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <optional>
 
 #include "bindings.hpp"
@@ -60,10 +61,13 @@ py::dict stats_dict(const SolverStats& s) {
   return d;
 }
 
-const char* kTrajectoryColumns[] = {"t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_ext"};
+const char* kTrajectoryColumns[] = {"t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_def_lab", "p_ext"};
+constexpr int kTrajectoryColumnCount = int(std::size(kTrajectoryColumns));
 
 const std::vector<double>& trajectory_column(const Trajectory& tr, int i) {
-  const std::vector<double>* columns[] = {&tr.t, &tr.x, &tr.v, &tr.x_a, &tr.xa_dot, &tr.xA_dot, &tr.p_def, &tr.p_ext};
+  const std::vector<double>* columns[] = {&tr.t,      &tr.x,     &tr.v,         &tr.x_a,  &tr.xa_dot,
+                                          &tr.xA_dot, &tr.p_def, &tr.p_def_lab, &tr.p_ext};
+  static_assert(std::size(columns) == std::size(kTrajectoryColumns));
   return *columns[i];
 }
 
@@ -138,7 +142,7 @@ void bind_core(py::module_& m) {
       });
 
   py::class_<Trajectory> trajectory(m, "Trajectory", "Sampled trajectory; each event adds rows before and after.");
-  for (int i = 0; i < 8; ++i)
+  for (int i = 0; i < kTrajectoryColumnCount; ++i)
     trajectory.def_property_readonly(kTrajectoryColumns[i], [i](py::object self) {
       return column(trajectory_column(self.cast<const Trajectory&>(), i), self);
     });
@@ -154,7 +158,7 @@ void bind_core(py::module_& m) {
       "to_pandas",
       [](py::object self) {
         py::dict columns;
-        for (int i = 0; i < 8; ++i) columns[kTrajectoryColumns[i]] = self.attr(kTrajectoryColumns[i]);
+        for (int i = 0; i < kTrajectoryColumnCount; ++i) columns[kTrajectoryColumns[i]] = self.attr(kTrajectoryColumns[i]);
         columns["on_ground"] = self.attr("on_ground");
         return py::module_::import("pandas").attr("DataFrame")(columns);
       },
@@ -170,7 +174,10 @@ void bind_core(py::module_& m) {
       .def_readonly("v_takeoff", &JumpResult::v_takeoff, "rod velocity at that lift-off [m/s]")
       .def_readonly("flight_time", &JumpResult::flight_time, "air time of the highest flight [s]")
       .def_readonly("h_tof", &JumpResult::h_tof, "g flight_time^2 / 8 [m]")
-      .def_readonly("peak_power", &JumpResult::peak_power, "max P_def over 0 < t < T [W]")
+      .def_readonly("peak_power", &JumpResult::peak_power,
+                    "max of P_def = mu x_a' x_a'' (centre-of-mass frame) over 0 < t < T [W]")
+      .def_readonly("peak_power_lab", &JumpResult::peak_power_lab,
+                    "max of P_def with lab-frame velocities over 0 < t < T [W]")
       .def_readonly("work", &JumpResult::work, "work of external forces on the centre of mass over [0, T] [J]")
       .def_readonly("t_end", &JumpResult::t_end, "time the case ended [s]")
       .def_property_readonly("status", [](const JumpResult& r) { return to_string(r.status); })
@@ -199,6 +206,7 @@ void bind_core(py::module_& m) {
              d["flight_time"] = r.flight_time;
              d["h_tof"] = r.h_tof;
              d["peak_power"] = r.peak_power;
+             d["peak_power_lab"] = r.peak_power_lab;
              d["work"] = r.work;
              d["t_end"] = r.t_end;
              d["status"] = to_string(r.status);

@@ -111,6 +111,7 @@ py::dict run_sweep_py(const py::array_t<double, py::array::c_style | py::array::
   out["flight_time"] = to_numpy(std::move(result.flight_time));
   out["h_tof"] = to_numpy(std::move(result.h_tof));
   out["peak_power"] = to_numpy(std::move(result.peak_power));
+  out["peak_power_lab"] = to_numpy(std::move(result.peak_power_lab));
   out["work"] = to_numpy(std::move(result.work));
   out["t_end"] = to_numpy(std::move(result.t_end));
   out["status"] = codes_to_numpy(std::move(result.status));

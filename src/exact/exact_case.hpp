@@ -54,7 +54,7 @@ class Case {
 
   /// Runs the case from the start impulse to its end.
   void run();
-  /// Completes peak_power with the maxima of P_def on the running ground segments.
+  /// Completes peak_power_lab with the maxima of the lab-frame P_def on the running ground segments.
   void power_search();
   /// Closed-form evaluations so far (the exact method's counterpart of integrator steps).
   long evaluations() const { return evals_; }

@@ -102,7 +102,7 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
     if (!(tn > lo && tn < hi)) break;
     t = tn;
   }
-  double& best = out_.peak_power;
+  double& best = out_.peak_power_lab;
   for (int i = 0; i < 60; ++i) {
     if (over_steps()) {
       search_stopped_ = true;
@@ -145,11 +145,11 @@ void Case::polish_power_max(const GroundSegment& seg, const PowerEnd& a, const P
 void Case::refine(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B, int depth) {
   // A NaN bound (non-finite input) is dropped too; the evaluations count against max_steps.
   // Most intervals end here (6 of a case's 8.4): the test is small enough to inline at the call.
-  if (power_upper(a, b, B, out_.peak_power) > out_.peak_power && !search_stopped_) open_interval(seg, a, b, B, depth);
+  if (power_upper(a, b, B, out_.peak_power_lab) > out_.peak_power_lab && !search_stopped_) open_interval(seg, a, b, B, depth);
 }
 
 void Case::open_interval(const GroundSegment& seg, const PowerEnd& a, const PowerEnd& b, double B, int depth) {
-  double& best = out_.peak_power;
+  double& best = out_.peak_power_lab;
   const double h = b.t - a.t;
   if (concave(a, b, B)) {  // one maximum at most
     if (a.P[1] > 0.0 && b.P[1] < 0.0) polish_power_max(seg, a, b, B);
@@ -186,7 +186,7 @@ void Case::power_search() {
   const std::size_t n = nodes_.size();
   // A case that met a non-finite value has no trustworthy nodes to search between.
   if (n == 0 || nonfinite_[0] != '\0') return;
-  double& best = out_.peak_power;
+  double& best = out_.peak_power_lab;
   std::size_t k = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (nodes_[i].e.P[0] > best) best = nodes_[i].e.P[0];
@@ -229,7 +229,7 @@ void Case::air_power_maxima(const AirSegment& seg, double ta, double tb) {
   const Point p0 = seg.start();
   const double vcm = p0.v + M.ma_m * M.A * M.w * p0.c - M.g * (t - ta);
   const double P = -M.m * M.g * vcm + 0.5 * mu * M.A * M.A * w2 * M.w * std::sqrt((1.0 - r) * (1.0 + r));
-  if (P > out_.peak_power) out_.peak_power = P;
+  if (P > out_.peak_power_lab) out_.peak_power_lab = P;
 }
 
 }  // namespace liftoff::detail::exact

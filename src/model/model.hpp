@@ -71,7 +71,7 @@ struct Model {
   double p_ext(double t, double x, double v, Phase p) const {
     return f_ext(x, v, p.ground) * v_cm(t, v, p.running);
   }
-  /// Deformation power P_def = m_p x'' x' + m_a x_A'' x_A' [W], impulses left out.
+  /// Deformation power with lab-frame velocities, P_def = m_p x'' x' + m_a x_A'' x_A' [W], impulses left out.
   double p_def(double t, double x, double v, Phase p) const {
     const double th = w * t + phi;
     return p.running ? p_def(x, v, p, std::sin(th), std::cos(th)) : p_def(x, v, p, 0.0, 0.0);
@@ -98,6 +98,29 @@ struct Model {
     const double j = -ma_m * xa3 - (p.ground ? c_m * a + k_m * v : 0.0);
     const double vA = v + xa1, aA = a + xa2, jA = j + xa3;
     return m_p * (j * v + a * a) + m_a * (jA * vA + aA * aA);
+  }
+  /// Deformation power in the centre-of-mass frame, P_def = mu x_a' x_a'', mu = m_a m_p / m [W]:
+  /// with the velocities and accelerations of both masses taken relative to the centre of mass,
+  /// x'' drops out, so it is the actuator's alone (0 once stopped).
+  double p_def_com(double t, bool running) const { return m_a * m_p / m * xa_dot(t, running) * xa_ddot(t, running); }
+  /// The supremum of p_def_com over 0 < t < T (its one-sided limits at the ends included), or 0
+  /// where it is nowhere positive, as for the lab frame's peak. For the sine P_def = -(mu A^2 w^3
+  /// / 2) sin(2 theta), whose maxima lie at theta = 3 pi / 4 + j pi: any theta interval of a
+  /// half-turn holds one, so one sine cycle peaks at exactly 4 pi^3 mu A^2 f^3 (the paper's form).
+  double peak_p_def_com() const {
+    const double top = 0.5 * m_a * m_p / m * A * A * w * w * w;
+    const double span = w * T;  // the forcing angle's travel, 2 pi N
+    double best = top;
+    if (span < M_PI) {
+      double th = 0.75 * M_PI + std::ceil((phi - 0.75 * M_PI) / M_PI) * M_PI;  // the first maximum at or after phi
+      if (!(th > phi)) th += M_PI;
+      if (!(th < phi + span)) {
+        // No interior maximum: P_def is monotone over the interval, so its supremum is an end's.
+        const double p0 = -2.0 * top * sin_start * cos_start, p1 = -2.0 * top * sin_stop * cos_stop;
+        best = std::fmax(p0, p1);
+      }
+    }
+    return std::fmax(best, 0.0);
   }
   /// Mechanical energy on the ground, E = m v^2/2 + k x^2/2 + m g x [J]; E <= 0 cannot reach x = 0.
   double energy(double x, double v) const { return 0.5 * m * v * v + 0.5 * k * x * x + m * g * x; }

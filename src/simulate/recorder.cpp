@@ -20,7 +20,8 @@ void Recorder::sample(double t, State s, Phase p) {
   tr.x_a.push_back(model_.xa(t, p.running));
   tr.xa_dot.push_back(xa_dot);
   tr.xA_dot.push_back(s.v + xa_dot);
-  tr.p_def.push_back(model_.p_def(t, s.x, s.v, p));
+  tr.p_def.push_back(model_.p_def_com(t, p.running));
+  tr.p_def_lab.push_back(model_.p_def(t, s.x, s.v, p));
   tr.p_ext.push_back(model_.p_ext(t, s.x, s.v, p));
   tr.on_ground.push_back(p.ground ? 1 : 0);
   ++next_sample_;
@@ -34,7 +35,8 @@ void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State
   ev.t = t;
   ev.before = before;
   ev.after = after;
-  // The supremum of P_def over the open interval (0, T) includes its one-sided limits at events.
+  // The supremum of the lab-frame P_def over the open interval (0, T) includes its one-sided
+  // limits at events (the centre-of-mass frame's depends on x_a alone: Model::peak_p_def_com).
   if (pb.running) power_candidate(t, before, pb);
   if (pa.running) power_candidate(t, after, pa);
   if (sampling_) event_rows(t, before, pb, after, pa);
@@ -52,7 +54,7 @@ void Recorder::event_rows(double t, State before, Phase pb, State after, Phase p
 void Recorder::power_candidate(double t, State s, Phase p) {
   if (p.running) angle_.at(model_, t);
   const double power = model_.p_def(s.x, s.v, p, angle_.sin, angle_.cos);
-  if (power > out_.peak_power) out_.peak_power = power;
+  if (power > out_.peak_power_lab) out_.peak_power_lab = power;
 }
 
 void Recorder::start(State before, State after, Phase p) {

@@ -3,7 +3,7 @@
 namespace liftoff {
 
 void Trajectory::clear() {
-  for (auto* column : {&t, &x, &v, &x_a, &xa_dot, &xA_dot, &p_def, &p_ext}) column->clear();
+  for (auto* column : {&t, &x, &v, &x_a, &xa_dot, &xA_dot, &p_def, &p_def_lab, &p_ext}) column->clear();
   on_ground.clear();
 }
 
@@ -21,6 +21,7 @@ void JumpResult::clear() {
   flight_time = defaults_of_scalars.flight_time;
   h_tof = defaults_of_scalars.h_tof;
   peak_power = defaults_of_scalars.peak_power;
+  peak_power_lab = defaults_of_scalars.peak_power_lab;
   work = defaults_of_scalars.work;
   t_end = defaults_of_scalars.t_end;
   status = defaults_of_scalars.status;

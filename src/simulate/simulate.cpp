@@ -64,6 +64,7 @@ void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpRe
     case Method::cvode: impl_->cvode->run(model, out); break;
     case Method::exact: impl_->exact->run(model, out); break;
   }
+  out.peak_power = model.peak_p_def_com();  // the actuator's alone: the same for either method
 }
 
 JumpResult Simulator::run(const RobotParams& robot, const Actuation& actuation) {

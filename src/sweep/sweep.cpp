@@ -84,6 +84,7 @@ void store(const JumpResult& r, std::size_t row, SweepResult& out) {
   out.flight_time[row] = r.flight_time;
   out.h_tof[row] = r.h_tof;
   out.peak_power[row] = r.peak_power;
+  out.peak_power_lab[row] = r.peak_power_lab;
   out.work[row] = r.work;
   out.t_end[row] = r.t_end;
   out.status[row] = r.status;
@@ -185,7 +186,8 @@ int SweepOptions::worker_count() const {
 
 void SweepResult::reset(std::size_t first_index, std::size_t rows) {
   first = first_index;
-  for (auto* c : {&h_max, &t_first_liftoff, &t_liftoff, &v_takeoff, &flight_time, &h_tof, &peak_power, &work, &t_end})
+  for (auto* c : {&h_max, &t_first_liftoff, &t_liftoff, &v_takeoff, &flight_time, &h_tof, &peak_power, &peak_power_lab, &work,
+                  &t_end})
     c->assign(rows, std::numeric_limits<double>::quiet_NaN());
   n_flights.assign(rows, 0);
   mode.assign(rows, Mode::none);
@@ -202,7 +204,8 @@ bool bitwise_equal(const SweepResult& a, const SweepResult& b) {
          same_bytes(a.mode, b.mode) && same_bytes(a.t_first_liftoff, b.t_first_liftoff) &&
          same_bytes(a.t_liftoff, b.t_liftoff) && same_bytes(a.v_takeoff, b.v_takeoff) &&
          same_bytes(a.flight_time, b.flight_time) && same_bytes(a.h_tof, b.h_tof) &&
-         same_bytes(a.peak_power, b.peak_power) && same_bytes(a.work, b.work) && same_bytes(a.t_end, b.t_end) &&
+         same_bytes(a.peak_power, b.peak_power) && same_bytes(a.peak_power_lab, b.peak_power_lab) &&
+         same_bytes(a.work, b.work) && same_bytes(a.t_end, b.t_end) &&
          same_bytes(a.status, b.status) && same_bytes(a.steps, b.steps) && same_bytes(a.done, b.done) &&
          a.messages == b.messages;
 }

@@ -71,7 +71,7 @@ std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, d
       if (rr.h_max > 0.0) errors.push_back(std::fabs(r.h_max - rr.h_max) / rr.h_max);
       if (rr.n_flights > 0) *worst_t_liftoff = std::max(*worst_t_liftoff, std::fabs(r.t_liftoff - rr.t_liftoff));
       if (worst_peak_power)
-        *worst_peak_power = std::max(*worst_peak_power, std::fabs(r.peak_power - rr.peak_power) / rr.peak_power);
+        *worst_peak_power = std::max(*worst_peak_power, std::fabs(r.peak_power_lab - rr.peak_power_lab) / rr.peak_power_lab);
     }
   }
   std::sort(errors.begin(), errors.end());
@@ -127,6 +127,7 @@ TEST_CASE("a reused simulator gives bit-identical results to fresh ones", "[reus
       CHECK(r.h_max == fresh.h_max);
       CHECK((r.t_liftoff == fresh.t_liftoff || (std::isnan(r.t_liftoff) && std::isnan(fresh.t_liftoff))));
       CHECK(r.peak_power == fresh.peak_power);
+      CHECK(r.peak_power_lab == fresh.peak_power_lab);
       CHECK(r.n_flights == fresh.n_flights);
       CHECK(r.events.size() == fresh.events.size());
       CHECK(r.trajectory.x == fresh.trajectory.x);
@@ -139,7 +140,7 @@ TEST_CASE("JumpResult::clear restores every default and keeps the capacity", "[r
   // clear() resets field by field (it runs once per case): a field it missed would carry over.
   JumpResult r;
   r.h_max = 1.0, r.n_flights = 2, r.mode = Mode::stutter, r.t_first_liftoff = 0.1, r.t_liftoff = 0.2;
-  r.v_takeoff = 0.3, r.flight_time = 0.4, r.h_tof = 0.5, r.peak_power = 6.0, r.work = 7.0, r.t_end = 0.8;
+  r.v_takeoff = 0.3, r.flight_time = 0.4, r.h_tof = 0.5, r.peak_power = 6.0, r.peak_power_lab = 6.5, r.work = 7.0, r.t_end = 0.8;
   r.status = Status::step_limit, r.message = "a message longer than any short-string buffer";
   r.flights.resize(3), r.events.resize(9), r.trajectory.t.resize(5), r.trajectory.on_ground.resize(5);
   r.stats = SolverStats{1, 2, 3, 4};
@@ -156,6 +157,7 @@ TEST_CASE("JumpResult::clear restores every default and keeps the capacity", "[r
   CHECK(same(r.flight_time, d.flight_time));
   CHECK(same(r.h_tof, d.h_tof));
   CHECK(same(r.peak_power, d.peak_power));
+  CHECK(same(r.peak_power_lab, d.peak_power_lab));
   CHECK(same(r.work, d.work));
   CHECK(same(r.t_end, d.t_end));
   CHECK(r.status == d.status);

@@ -134,8 +134,11 @@ TEST_CASE("Eq. 2: take-off velocity at phi = 3 pi/2 with c = 0 and a light rod",
   }
 }
 
-TEST_CASE("peak deformation power matches 4 pi^3 (m_a m_p/m) A^2 f^3 with the centre of mass at rest", "[physics][paper]") {
-  // The formula holds when no external force accelerates the centre of mass: airborne, g -> 0.
+TEST_CASE("lab-frame peak deformation power matches 4 pi^3 (m_a m_p/m) A^2 f^3 with the centre of mass at rest",
+          "[physics][paper]") {
+  // The lab frame's P_def adds the centre of mass's own kinetic-energy rate, which vanishes when no
+  // external force accelerates it: airborne, g -> 0. The search over the trajectory then meets the
+  // closed form, an independent check of it.
   RobotParams robot;
   robot.g = 1e-9;
   const double A = 0.004, m = robot.mass();
@@ -144,7 +147,42 @@ TEST_CASE("peak deformation power matches 4 pi^3 (m_a m_p/m) A^2 f^3 with the ce
     o.initial_state = State{0.05, 0.0};
     const JumpResult r = simulate(robot, drive(f, 0.3, A), o);
     const double expected = 4 * std::pow(M_PI, 3) * robot.m_a * robot.m_p / m * A * A * f * f * f;
-    CHECK(r.peak_power == Approx(expected).epsilon(1e-9));
+    CHECK(r.peak_power_lab == Approx(expected).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("peak_power (centre-of-mass frame) is 4 pi^3 (m_a m_p/m) A^2 f^3 for N >= 1/2, and the sampled maximum else",
+          "[physics][paper]") {
+  // P_def = mu x_a' x_a'' depends on the actuator alone, so it is the same on the ground, in the air
+  // and for either method. Checked against the closed form, and for drives too short to span a
+  // maximum against a dense sampling of mu x_a' x_a'' (with the ends' limits), which cannot miss
+  // an interior maximum by more than its curvature times the spacing squared.
+  const RobotParams robot;
+  const double mu = robot.m_a * robot.m_p / robot.mass(), f0 = robot.natural_frequency();
+  for (const Method method : {Method::cvode, Method::exact}) {
+    SolverOptions o;
+    o.method = method;
+    for (const double ratio : {0.72, 1.0, 1.55}) {
+      for (const double phi : {0.0, M_PI / 2, 1.5 * M_PI, 5.9}) {
+        for (const double cycles : {0.5, 1.0, 2.5, 0.05, 0.2}) {
+          const double f = ratio * f0, A = 0.004;
+          const Actuation act = drive(f, phi, A, cycles);
+          const JumpResult r = simulate(robot, act, o);
+          INFO("f/f0 " << ratio << ", phi " << phi << ", N " << cycles);
+          if (cycles >= 0.5) {
+            CHECK(r.peak_power == Approx(4 * std::pow(M_PI, 3) * mu * A * A * f * f * f).epsilon(1e-14));
+            continue;
+          }
+          double sampled = 0.0;
+          const int n = 200000;
+          for (int i = 0; i <= n; ++i) {
+            const double t = act.duration() * i / n;
+            sampled = std::max(sampled, mu * act.velocity(t) * act.acceleration(t));
+          }
+          CHECK(r.peak_power == Approx(sampled).epsilon(1e-9).margin(1e-12));
+        }
+      }
+    }
   }
 }
 

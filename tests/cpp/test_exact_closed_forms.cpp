@@ -59,7 +59,7 @@ TEST_CASE("Eq. 2: x_A' on the ground matches the closed form to 1e-7 (zeta = 0, 
   }
 }
 
-TEST_CASE("peak P_def tends to 4 pi^3 (m_a m_p / m) A^2 f^3 as f/f0 grows (tiny g)", "[exact][paper]") {
+TEST_CASE("the lab-frame peak P_def tends to 4 pi^3 (m_a m_p / m) A^2 f^3 as f/f0 grows (tiny g)", "[exact][paper]") {
   RobotParams robot;
   robot.g = 1e-6;  // the centre of mass is then unaccelerated in the air
   const double f0 = robot.natural_frequency(), mu = robot.m_a * robot.m_p / robot.mass();
@@ -68,8 +68,8 @@ TEST_CASE("peak P_def tends to 4 pi^3 (m_a m_p / m) A^2 f^3 as f/f0 grows (tiny 
     const double f = ratio * f0, A = 0.002;
     const JumpResult r = simulate(robot, drive(f, 0.3, A, 1.0), exact_options());
     const double formula = 4.0 * std::pow(M_PI, 3) * mu * A * A * f * f * f;
-    const double err = std::fabs(r.peak_power - formula) / formula;
-    INFO("f/f0 = " << ratio << ": peak " << r.peak_power << " W, formula " << formula << " W, rel err " << err);
+    const double err = std::fabs(r.peak_power_lab - formula) / formula;
+    INFO("f/f0 = " << ratio << ": peak " << r.peak_power_lab << " W, formula " << formula << " W, rel err " << err);
     CHECK(err < previous);
     previous = err;
   }
@@ -92,7 +92,8 @@ TEST_CASE("exact vs CVODE (rtol 1e-12) across damping regimes: trajectories with
       CHECK(a.n_flights == b.n_flights);
       CHECK(max_row_difference(a.trajectory, b.trajectory) <= 1e-10);
       CHECK(a.h_max == Approx(b.h_max).epsilon(1e-8).margin(1e-13));
-      CHECK(a.peak_power == Approx(b.peak_power).epsilon(1e-7));
+      CHECK(a.peak_power == b.peak_power);  // the actuator's alone, by the same closed form
+      CHECK(a.peak_power_lab == Approx(b.peak_power_lab).epsilon(1e-7));
     }
   }
 }

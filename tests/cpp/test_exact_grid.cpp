@@ -148,13 +148,13 @@ std::string reference_path() {
   return here.substr(0, here.find_last_of('/')) + "/../data/exact_reference.csv";
 }
 
-const char* kHeader = "name,h_max,n_flights,mode,t_first_liftoff,t_liftoff,v_takeoff,flight_time,peak_power,work,t_end,status";
+const char* kHeader = "name,h_max,n_flights,mode,t_first_liftoff,t_liftoff,v_takeoff,flight_time,peak_power_lab,work,t_end,status";
 
 std::string row(const std::string& name, const JumpResult& r) {
   std::ostringstream s;
   s.precision(17);
   s << name << ',' << r.h_max << ',' << r.n_flights << ',' << to_string(r.mode) << ',' << r.t_first_liftoff << ','
-    << r.t_liftoff << ',' << r.v_takeoff << ',' << r.flight_time << ',' << r.peak_power << ',' << r.work << ','
+    << r.t_liftoff << ',' << r.v_takeoff << ',' << r.flight_time << ',' << r.peak_power_lab << ',' << r.work << ','
     << r.t_end << ',' << to_string(r.status);
   return s.str();
 }

@@ -49,7 +49,13 @@ def test_trajectory_arrays_and_dataframe():
     np.testing.assert_allclose(tr.xA_dot, tr.v + tr.xa_dot, rtol=0, atol=1e-15)
     df = tr.to_pandas()
     assert isinstance(df, pd.DataFrame)
-    assert list(df.columns) == ["t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_ext", "on_ground"]
+    assert list(df.columns) == ["t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_def_lab", "p_ext", "on_ground"]
+    # P_def in the centre-of-mass frame is the actuator's alone: mu x_a' x_a'' while it runs.
+    w = 2 * math.pi * 0.72 * F0
+    running = df.t.to_numpy() < 2 * math.pi / w
+    xa_ddot = -0.004 * w**2 * np.sin(w * df.t.to_numpy() + math.pi / 2)
+    mu = 1.003 * 0.175 / 1.178
+    np.testing.assert_allclose(df.p_def[running], (mu * df.xa_dot * xa_ddot)[running], rtol=1e-12, atol=1e-15)
     # Airborne rows have x >= 0 (to the event tolerance); ground rows x <= 0.
     assert (df.loc[~df.on_ground, "x"] > -1e-12).all()
     assert (df.loc[df.on_ground, "x"] < 1e-12).all()
@@ -128,7 +134,7 @@ def test_amplitude_zero_stays_on_the_ground():
 def test_to_dict_is_complete():
     d = liftoff.simulate(0.72 * F0, math.pi / 2).to_dict()
     for name in ("h_max", "n_flights", "mode", "t_first_liftoff", "t_liftoff", "v_takeoff", "flight_time",
-                 "h_tof", "peak_power", "work", "status", "flights", "stats"):
+                 "h_tof", "peak_power", "peak_power_lab", "work", "status", "flights", "stats"):
         assert name in d
     assert d["flights"][1]["apex"] == d["h_max"]
 
