@@ -61,6 +61,7 @@ class Case {
 
  private:
   Outcome ground_running(double t0, State s0);
+  [[gnu::cold, gnu::noinline]] Outcome ground_nonfinite(const Point& p, double D_taylor, double B);
   Outcome air_running(double t0, State s0);
   Outcome ground_stopped(double t0, State s0);
   void air_power_maxima(const AirSegment& seg, double ta, double tb);

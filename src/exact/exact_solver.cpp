@@ -75,14 +75,20 @@ Outcome Case::ground_running(double t0, State s0) {
   // Where even the modal bound on |x - x_eq| keeps x below 0 (by more than the evaluations'
   // round-off), the segment cannot lift off: its steps only lay the power search's nodes.
   const bool grounded = modal && C_.x_eq + mb.D[0] < 1e-12 * C_.x_eq;
+  // An overflow ends the case at once rather than stepping on at the floor: the bounds are tested
+  // where they are formed, the modal ones (constant over the segment) here, Gronwall's at each
+  // step below. A non-finite state shows in them too: Gronwall's follow the state's derivatives,
+  // and the modal ones hold x and v finite along the segment from its start (Case::run checks it).
+  if (modal && !(mb.D[kTaylor] < kInf && B_modal < kInf)) return ground_nonfinite(p, mb.D[kTaylor], B_modal);
   while (true) {
-    if (!finite(p.x, "x") || !finite(p.v, "v")) return Outcome{End::nonfinite, p.t, p.state()};
     const double rest = M.T - p.t;
     const double H = fmin_(h_cap_, rest);
     double Y[kNorms];
     if (!modal) {
       ground_norms(C_, j, Y);
       ground_bounds(C_, Y, H, j);
+      // An infinite (or NaN) bound would give no step but the floor, until max_steps.
+      if (!(j.D[kTaylor] < kInf)) return ground_nonfinite(p, j.D[kTaylor], 0.0);
     }
     double h = H;
     if (!grounded) {
@@ -91,7 +97,6 @@ Outcome Case::ground_running(double t0, State s0) {
       double c[kTaylor] = {-p.x};  // d[0] is x - x_eq; the distance to lift-off is -x
       for (int k = 1; k < kTaylor; ++k) c[k] = -j.d[k] * kInvFactorial[k];
       const double D_taylor = modal ? mb.D[kTaylor] : j.D[kTaylor];
-      if (!finite(D_taylor, "bound on x's Taylor remainder")) return Outcome{End::nonfinite, p.t, p.state()};
       const Step sx = taylor_step(p.t, c, D_taylor * kInvFactorial[kTaylor], H);
       h = sx.h;
       // The floor keeps a tangency from stalling the stepping; a final step across the root needs none.
@@ -105,8 +110,8 @@ Outcome Case::ground_running(double t0, State s0) {
     if (!modal) {
       ground_bounds(C_, Y, (t_new - p.t) * (1.0 + 1e-9), j);
       B = j.power_bound(M, C_);
+      if (!(B < kInf)) return ground_nonfinite(p, 0.0, B);  // the power search could not prune
     }
-    if (!finite(B, "bound on P_def's derivative")) return Outcome{End::nonfinite, p.t, p.state()};
     nodes_.back().B = B;
     if (over_steps()) return Outcome{End::step_limit, p.t, p.state()};
     const Point q = seg.at(t_new);
@@ -121,6 +126,12 @@ Outcome Case::ground_running(double t0, State s0) {
     }
     p = q;
   }
+}
+
+Outcome Case::ground_nonfinite(const Point& p, double D_taylor, double B) {
+  // Out of line and rarely run: which value it was, for the message.
+  if (finite(D_taylor, "bound on x's Taylor remainder")) finite(B, "bound on P_def's derivative");
+  return Outcome{End::nonfinite, p.t, p.state()};
 }
 
 // In the air x'' = -g + K sin(theta), K = (m_a/m) A w^2: v' vanishes only where sin(theta) =
@@ -453,6 +464,9 @@ void Case::run() {
   };
   while (true) {
     if (rec_.events() > o_.max_events) return event_limit(t);
+    // Each segment starts from a finite state (checked here, once, rather than inside the
+    // stepping loops, whose inlining it would upset).
+    if (!finite(s.x, "x") || !finite(s.v, "v")) return nonfinite(t);
     const Outcome o = !phase.running ? ground_stopped(t, s) : phase.ground ? ground_running(t, s) : air_running(t, s);
     t = o.t;
     s = o.s;
