@@ -48,6 +48,13 @@ build_cpp() {
   cmake --build "$ROOT/build/cpp"
 }
 
+# The examples (examples/) in their small size into build/examples: the Python ones with the venv's
+# python, the C++ one built against the core installed from build/cpp (see examples/run.sh).
+examples() {
+  log "examples (small) into build/examples"
+  PYTHON="$VENV/bin/python" BUILD="$ROOT/build/cpp" bash "$ROOT/examples/run.sh" "$ROOT/build/examples"
+}
+
 # The C++ tests again under a sanitizer (address,undefined or thread), in build/<name>.
 sanitized_ctest() {
   local name=$1 flags=$2
@@ -92,6 +99,7 @@ case "${1:-}" in
     build_cpp
     log "ctest"
     ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j2
+    examples
     sanitized_ctest asan address,undefined
     sanitized_ctest tsan thread
     fuzz
