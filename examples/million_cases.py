@@ -1,7 +1,7 @@
 """A million cases into a resumable Parquet store, read back with pandas and summarised.
 
 Sweeps 1000 drive frequencies in [2, 30] Hz x 1000 phases in [0, 2 pi) (A = 4 mm, N = 1, the
-paper's robot, exact method: about a second of computing on two cores) with liftoff.write_sweep,
+paper's robot, exact method; 6 to 11 s on two busy cores, about 90 MB on disk) with liftoff.write_sweep,
 the store behind `liftoff sweep --out X.parquet`: a folder of Parquet parts, each written
 whole as soon as its chunk of cases is done. The run is resumable: stop it (Ctrl-C, a kill, a
 lost machine) and run the same command again, and it keeps the finished parts and computes the
@@ -44,8 +44,10 @@ sweep = dict(frequency=frequency, phase=phase, amplitude=0.004, cycles=1, method
 start = time.perf_counter()
 try:
     report = liftoff.write_sweep(store, **sweep, resume=not args.restart)
-except liftoff.store.DatasetMismatch as error:           # the folder holds another sweep (e.g. the other size)
-    print(f"{error}\n  -> starting over")
+except liftoff.store.DatasetMismatch as error:
+    if not liftoff.store.is_dataset(store):                # a folder of other files: never overwrite it
+        raise SystemExit(f"million_cases.py: {error}")
+    print(f"{error}\n  -> starting over")                   # another sweep's store (e.g. the other size)
     report = liftoff.write_sweep(store, **sweep, resume=False)
 except KeyboardInterrupt:
     raise SystemExit(f"interrupted: the finished parts are kept in {store}; run the same command again to resume")
