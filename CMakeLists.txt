@@ -32,7 +32,11 @@ find_package(Threads REQUIRED)
 add_library(liftoff_core
   src/model/actuation.cpp
   src/model/check.cpp
+  src/model/harmonics.cpp
+  src/model/model.cpp
+  src/model/ppoly.cpp
   src/model/robot.cpp
+  src/model/waveform.cpp
   src/cvode/cvode_solver.cpp
   src/exact/exact_power.cpp
   src/exact/exact_segments.cpp

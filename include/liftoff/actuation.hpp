@@ -3,10 +3,15 @@
 
 #include <limits>
 
+#include "liftoff/derivatives.hpp"
+
 namespace liftoff {
 
-/// One burst of sinusoidal actuation x_a(t) = A sin(2 pi f t + phi) for 0 <= t <= T = N / f.
+/// One burst of sinusoidal actuation x_a(t) = A sin(2 pi f t + phi) for 0 <= t <= T = N / f: the
+/// paper's drive, and the waveform family "sine".
 struct Actuation {
+  static constexpr const char* family = "sine";  ///< the family's name in files and messages
+
   double amplitude = 0.004;                                   ///< A [m], >= 0
   double frequency = std::numeric_limits<double>::quiet_NaN(); ///< f [Hz], > 0; must be set
   double phase = 0.0;                                         ///< phi [rad], finite
@@ -26,6 +31,10 @@ struct Actuation {
   double acceleration(double t) const;
   /// Third derivative x_a'''(t) [m/s^3] inside [0, T], 0 outside.
   double jerk(double t) const;
+  /// x_a and its first three derivatives at t in [0, T] (`piece` is ignored: no breakpoints).
+  Derivatives at(double t, int piece = 0) const;
+  /// The period 1 / f [s].
+  double time_scale() const { return 1.0 / frequency; }
 };
 
 }  // namespace liftoff

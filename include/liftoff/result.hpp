@@ -9,6 +9,13 @@
 
 namespace liftoff {
 
+/// How a case is integrated.
+enum class Method : std::uint8_t {
+  cvode,      ///< SUNDIALS CVODE with root finding for the events
+  exact,      ///< closed-form segments with root isolation (the reference)
+  automatic,  ///< "auto": exact where the model has closed forms (the sine so far), else CVODE
+};
+
 /// Which flight was the highest (MODEL.md, "Results of one case").
 enum class Mode : std::uint8_t {
   none,     ///< no lift-off
@@ -35,6 +42,7 @@ enum class EventKind : std::uint8_t {
   actuator_stop,     ///< t = T: the actuator stops, velocity jump +(m_a/m) x_a'(T-)
   energy_exhausted,  ///< on the ground after T with E <= 0: the case ends
   time_limit,        ///< the time limit: the case ends
+  impulse,           ///< a breakpoint of the waveform where x_a' jumps: v jumps by -(m_a/m) times that
 };
 
 /// Position and velocity of the bottom of the thrust rod.
@@ -109,11 +117,14 @@ struct JumpResult {
   std::vector<Event> events;     ///< every hybrid event in order
   Trajectory trajectory;         ///< filled only when SolverOptions::trajectory is set
   SolverStats stats;             ///< integrator work (zero for the exact method)
+  Method method = Method::cvode; ///< the method that ran (cvode or exact: auto resolved)
 
   /// Resets every field, keeping the vectors' capacity for reuse.
   void clear();
 };
 
+/// Name of a method: "cvode", "exact", "auto".
+const char* to_string(Method method);
 /// Lower-case name of a mode: "none", "single", "stutter", "multi".
 const char* to_string(Mode mode);
 /// Lower-case name of a status: "ok", "time_limit", "step_limit", "event_limit", "solver_failure".

@@ -7,14 +7,9 @@
 #include "liftoff/actuation.hpp"
 #include "liftoff/result.hpp"
 #include "liftoff/robot.hpp"
+#include "liftoff/waveform.hpp"
 
 namespace liftoff {
-
-/// How a case is integrated.
-enum class Method : std::uint8_t {
-  cvode,  ///< SUNDIALS CVODE with root finding for the events
-  exact,  ///< closed-form segments with root isolation (the reference)
-};
 
 /// CVODE's linear multistep method and nonlinear solver.
 enum class CvodeScheme : std::uint8_t {
@@ -41,6 +36,8 @@ struct SolverOptions {
 
 /// Simulates one case from rest through the actuation to its end (MODEL.md, "When a case ends").
 JumpResult simulate(const RobotParams& robot, const Actuation& actuation, const SolverOptions& options = {});
+/// The same for any waveform (MODEL.md, "Waveforms").
+JumpResult simulate(const RobotParams& robot, const Waveform& waveform, const SolverOptions& options = {});
 
 /// A reusable simulator: it owns one SUNDIALS context and integrator, reused across cases
 /// without reallocation. Not thread-safe: use one per thread.
@@ -58,6 +55,10 @@ class Simulator {
   void run(const RobotParams& robot, const Actuation& actuation, JumpResult& out);
   /// Simulates one case and returns its result.
   JumpResult run(const RobotParams& robot, const Actuation& actuation);
+  /// Simulates one case driven by any waveform into `out`; validates the parameters first.
+  void run(const RobotParams& robot, const Waveform& waveform, JumpResult& out);
+  /// Simulates one case driven by any waveform and returns its result.
+  JumpResult run(const RobotParams& robot, const Waveform& waveform);
   /// The options this simulator was built with.
   const SolverOptions& options() const;
 

@@ -68,7 +68,7 @@ int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexc
     dv[1] = -s.model_->g;
   } else {
     if (s.phase_.running) s.angle_.at(*s.model_, t);
-    dv[1] = s.model_->accel(yv[0], yv[1], s.phase_, s.angle_.sin);
+    dv[1] = s.model_->accel(yv[0], yv[1], s.phase_, s.angle_);
   }
   // A non-finite derivative is recoverable: CVODE retries with a smaller step.
   return std::isfinite(dv[0]) && std::isfinite(dv[1]) ? 0 : 1;
@@ -81,7 +81,7 @@ int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) no
   const Phase p = s.phase_;
   g[kContact] = x;
   g[kVelocity] = v;
-  g[kPower] = p.running ? s.model_->p_def_rate(x, v, p, s.angle_.sin, s.angle_.cos) : kInactive;  // to_physical set it
+  g[kPower] = p.running ? s.model_->p_def_rate(x, v, p, s.angle_) : kInactive;  // to_physical set it
   g[kEnergy] = p.ground && !p.running ? s.model_->energy(x, v) : kInactive;
   // A NaN guard could make the root search loop forever: fail the step instead.
   for (int i = 0; i < kRoots; ++i) {
@@ -121,7 +121,7 @@ State CvodeSolver::to_physical(double t, const sunrealtype* y) const {
   if (phase_.running) angle_.at(*model_, t);
   if (!cm_frame_) return State{y[0], y[1]};
   const Model& M = *model_;
-  return State{y[0] - M.ma_m * (M.A * angle_.sin), y[1] - M.ma_m * (M.A * M.w * angle_.cos)};
+  return State{y[0] - M.ma_m * M.xa(angle_), y[1] - M.ma_m * M.xa_dot(angle_)};
 }
 
 State CvodeSolver::current(double t) const { return to_physical(t, N_VGetArrayPointer(y_.get())); }
@@ -162,18 +162,25 @@ void CvodeSolver::restart(double t, State s) {
   const Model& M = *model_;
   cm_frame_ = !phase_.ground && phase_.running;
   sunrealtype* yv = N_VGetArrayPointer(y_.get());
-  yv[0] = cm_frame_ ? s.x + M.ma_m * M.xa(t, true) : s.x;
-  yv[1] = cm_frame_ ? s.v + M.ma_m * M.xa_dot(t, true) : s.v;
+  if (M.wave) {
+    // This segment's piece of the waveform, also at its end (the breakpoint's left limit).
+    angle_.piece = piece_;
+    angle_.reset();
+    angle_.at(M, t);
+  }
+  yv[0] = cm_frame_ ? s.x + M.ma_m * (M.wave ? M.xa(angle_) : M.xa(t, true)) : s.x;
+  yv[1] = cm_frame_ ? s.v + M.ma_m * (M.wave ? M.xa_dot(angle_) : M.xa_dot(t, true)) : s.v;
   sundials::check(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
   root_calls_ = 0;
   // Exact ballistic steps would grow without bound; the guards x and v are sinusoids of
-  // frequency f there, so a step of at most 1/16 of a period sees each of their crossings.
+  // frequency f there, so a step of at most 1/16 of a period sees each of their crossings (for
+  // another waveform 1/16 of its shortest period or piece).
   // On the ground, one period of the spring bounds the step: it never binds at sane tolerances,
   // but CVODE's first step has a lower bound of 100 eps |tout|, which for a huge time limit
   // (time_after_stop = 1e20) would otherwise step far past the dynamics and fail to converge.
   const double ground_max_step = 2.0 * M_PI / std::sqrt(M.k_m);
-  sundials::check(CVodeSetMaxStep(mem, cm_frame_ ? 1.0 / (16.0 * M.w / (2.0 * M_PI)) : ground_max_step),
-                  "CVodeSetMaxStep");
+  const double air_max_step = M.wave ? M.wave->time_scale() / 16.0 : 1.0 / (16.0 * M.w / (2.0 * M_PI));
+  sundials::check(CVodeSetMaxStep(mem, cm_frame_ ? air_max_step : ground_max_step), "CVodeSetMaxStep");
   // Only this phase's guards, each with the direction that a root just handled cannot repeat:
   // lift-off upward on the ground, touchdown downward in the air; v falls through 0 at maxima
   // of x (ground: a stepped-over hop if x > 0), and both ways in the air (apex, or a dip).
@@ -183,8 +190,10 @@ void CvodeSolver::restart(double t, State s) {
   dir[kPower] = -1;
   dir[kEnergy] = -1;
   sundials::check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
-  // SUNDIALS 6.4.1 keeps a reached stop time set; every segment sets its own.
-  sundials::check(CVodeSetStopTime(mem, phase_.running ? model_->T : t_limit_), "CVodeSetStopTime");
+  // SUNDIALS 6.4.1 keeps a reached stop time set; every segment sets its own: the end of the
+  // waveform's piece while the actuator runs (a breakpoint, where x_a'' and maybe x_a' jump), else
+  // the time limit.
+  sundials::check(CVodeSetStopTime(mem, phase_.running ? piece_end() : t_limit_), "CVodeSetStopTime");
   segment_start_ = t;
 }
 
@@ -193,6 +202,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
   error_.clear();
   root_search_cut_ = false;
   angle_ = ForcingAngle{};  // another case: another angle
+  piece_ = 0;
   Recorder rec(model, options_, out);
   const Model& M = model;
   t_limit_ = M.T + options_.time_after_stop;
@@ -254,7 +264,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       break;
     }
     CVodeSetMaxNumSteps(mem_.get(), left);
-    const double tstop = phase_.running ? M.T : t_limit_;
+    const double tstop = phase_.running ? piece_end() : t_limit_;
     const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
     const int flag = CVode(mem_.get(), tout, y_.get(), &t, CV_NORMAL);
     if (flag < 0) {
@@ -302,7 +312,15 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       continue;
     }
     // The stop time (SUNDIALS 6.4.1 reports CV_SUCCESS rather than CV_TSTOP_RETURN when tout == tstop).
-    if (phase_.running) {
+    if (phase_.running && t < M.T) {
+      // A breakpoint of the waveform: the next piece, after the impulse of x_a''s jump (none
+      // in the centre-of-mass frame, where the robot's momentum is unchanged).
+      ++piece_;
+      const double jump = M.wave->velocity_jump(piece_);
+      const State after{s.x, s.v - M.ma_m * jump};
+      if (jump != 0.0) rec.impulse(t, s, after, phase_, piece_);
+      reinit(t, after);
+    } else if (phase_.running) {
       const State after{s.x, s.v + M.ma_m * M.xa_dot_stop()};
       rec.actuator_stop(s, after, phase_.ground);
       phase_.running = false;

@@ -36,6 +36,8 @@ class CvodeSolver {
   State current(double t) const;
   State interpolate(double t);
   double locate_crossing(double t_root, bool upward);
+  // The end of the current piece of the waveform (T for the sine) [s].
+  double piece_end() const { return model_->wave ? model_->wave->piece_start(piece_ + 1) : model_->T; }
   void harvest_stats(SolverStats& stats);
 
   SolverOptions options_;
@@ -53,6 +55,7 @@ class CvodeSolver {
   bool cm_frame_ = false;  // the state vector holds (x_cm - x_cm0, v_cm): airborne while running
   double t_limit_ = 0.0;
   double segment_start_ = 0.0;
+  int piece_ = 0;  // the waveform's piece the integration is in (0 for the sine)
   std::string error_;
   // CVODE calls rhs and roots at one time several times over (the fixed-point iterations, the
   // root check after a step), and one sine and cosine of the forcing angle serve them all.

@@ -48,4 +48,9 @@ double Actuation::jerk(double t) const {
   return -amplitude * w * w * w * std::cos(w * t + phase);
 }
 
+Derivatives Actuation::at(double t, int) const {
+  const double w = omega(), angle = w * t + phase, s = std::sin(angle), c = std::cos(angle);
+  return Derivatives{amplitude * s, amplitude * w * c, -amplitude * w * w * s, -amplitude * w * w * w * c};
+}
+
 }  // namespace liftoff

@@ -8,6 +8,7 @@
 #include "liftoff/actuation.hpp"
 #include "liftoff/result.hpp"
 #include "liftoff/robot.hpp"
+#include "liftoff/waveform.hpp"
 
 namespace liftoff::detail {
 
@@ -17,7 +18,11 @@ struct Phase {
   bool running = true;  ///< 0 <= t < T: the actuator moves
 };
 
+struct ForcingAngle;
+
 /// Derived constants of one case and the right-hand side of Eq. 1 with its derived quantities.
+/// The sine (the paper's drive) is inline, from its forcing angle; any other waveform answers
+/// through `wave` (CVODE only: the exact solver's closed forms are the sine's).
 struct Model {
   // Robot.
   double m, m_a, m_p, k, c, g, e;
@@ -27,11 +32,25 @@ struct Model {
   // The forcing angle's sine and cosine at the start (phi) and at the stop (2 pi N + phi), which
   // every case needs several times.
   double sin_start, cos_start, sin_stop, cos_stop;
+  // Any waveform but the sine (null for the sine, whose fields above then hold); T is its duration.
+  const Waveform* wave = nullptr;
+
+  /// A case driven by a waveform: the sine's own fields, or `wave` for another family (which
+  /// must outlive the model).
+  Model(const RobotParams& robot, const Waveform& waveform)
+      : Model(robot, waveform.sine() ? *waveform.sine() : Actuation{}) {
+    if (waveform.sine()) return;
+    wave = &waveform;
+    A = w = phi = N = 0.0;
+    T = waveform.duration();
+    sin_start = cos_start = sin_stop = cos_stop = 0.0;
+  }
 
   Model(const RobotParams& robot, const Actuation& act)
       : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()),
         g(robot.g), e(robot.e), ma_m(m_a / m), c_m(c / m), k_m(k / m),
         A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles) {
+    if (!(act.frequency > 0.0)) return;  // the placeholder of a general waveform
     // By the exact solver's inline e^{i x} (within an ulp of the library's sin and cos, and two
     // library calls fewer per case), once for each angle.
     const exact::Cx start = exact::expi(phi), stop = exact::expi(2.0 * M_PI * N + phi);
@@ -41,16 +60,30 @@ struct Model {
     cos_stop = stop.re;
   }
 
+  /// x_a and its derivatives of a general waveform at t while running (right limits at a
+  /// breakpoint), or held once stopped.
+  Derivatives wave_at(double t, bool running) const {
+    return running ? wave->at(t) : Derivatives{wave->at(T, wave->pieces() - 1).x, 0.0, 0.0, 0.0};
+  }
   /// Actuator position x_a(t) relative to the rod [m] (held at its end value once stopped).
-  double xa(double t, bool running) const { return A * (running ? std::sin(w * t + phi) : sin_stop); }
+  double xa(double t, bool running) const {
+    if (wave) return wave_at(t, running).x;
+    return A * (running ? std::sin(w * t + phi) : sin_stop);
+  }
   /// x_a'(t) [m/s] while running.
-  double xa_dot(double t, bool running) const { return running ? A * w * std::cos(w * t + phi) : 0.0; }
+  double xa_dot(double t, bool running) const {
+    if (wave) return wave_at(t, running).v;
+    return running ? A * w * std::cos(w * t + phi) : 0.0;
+  }
   /// x_a''(t) [m/s^2] while running.
-  double xa_ddot(double t, bool running) const { return running ? -A * w * w * std::sin(w * t + phi) : 0.0; }
+  double xa_ddot(double t, bool running) const {
+    if (wave) return wave_at(t, running).a;
+    return running ? -A * w * w * std::sin(w * t + phi) : 0.0;
+  }
   /// x_a'(0+), the velocity the actuator jumps to at the start [m/s].
-  double xa_dot_start() const { return A * w * cos_start; }
+  double xa_dot_start() const { return wave ? wave->at(0.0, 0).v : A * w * cos_start; }
   /// x_a'(T-), the velocity the actuator jumps from at the stop [m/s].
-  double xa_dot_stop() const { return A * w * cos_stop; }
+  double xa_dot_stop() const { return wave ? wave->at(T, wave->pieces() - 1).v : A * w * cos_stop; }
 
   /// Total external force on the robot: spring and damper on the ground, and gravity [N].
   double f_ext(double x, double v, bool ground) const {
@@ -58,8 +91,15 @@ struct Model {
   }
   /// x'' from Eq. 1 [m/s^2].
   double accel(double t, double x, double v, Phase p) const {
+    if (wave) return accel_of(x, v, p, wave_at(t, p.running).a);
     return accel(x, v, p, p.running ? std::sin(w * t + phi) : 0.0);
   }
+  /// x'' given x_a'' (ignored once stopped).
+  double accel_of(double x, double v, Phase p, double xa2) const {
+    return -ma_m * (p.running ? xa2 : 0.0) + f_ext(x, v, p.ground) / m;
+  }
+  /// x'' with the actuator's state from a ForcingAngle at the time.
+  inline double accel(double x, double v, Phase p, const ForcingAngle& f) const;
   /// x'' given the sine of the forcing angle w t + phi (ignored once stopped).
   double accel(double x, double v, Phase p, double sin_th) const {
     const double xa2 = p.running ? -A * w * w * sin_th : 0.0;
@@ -73,9 +113,18 @@ struct Model {
   }
   /// Deformation power with lab-frame velocities, P_def = m_p x'' x' + m_a x_A'' x_A' [W], impulses left out.
   double p_def(double t, double x, double v, Phase p) const {
+    if (wave) return p_def_of(x, v, p, wave_at(t, p.running));
     const double th = w * t + phi;
     return p.running ? p_def(x, v, p, std::sin(th), std::cos(th)) : p_def(x, v, p, 0.0, 0.0);
   }
+  /// The lab-frame P_def given x_a's derivatives (ignored once stopped).
+  double p_def_of(double x, double v, Phase p, const Derivatives& d) const {
+    const double xa1 = p.running ? d.v : 0.0, xa2 = p.running ? d.a : 0.0;
+    const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
+    return m_p * a * v + m_a * (a + xa2) * (v + xa1);
+  }
+  /// The lab-frame P_def with the actuator's state from a ForcingAngle at the time.
+  inline double p_def(double x, double v, Phase p, const ForcingAngle& f) const;
   /// P_def given the sine and cosine of the forcing angle w t + phi (ignored once stopped).
   double p_def(double x, double v, Phase p, double sin_th, double cos_th) const {
     double xa1 = 0.0, xa2 = 0.0;
@@ -88,8 +137,23 @@ struct Model {
   }
   /// d P_def / dt [W/s], from x''' = d/dt of Eq. 1; its downward zeros are the maxima of P_def.
   double p_def_rate(double t, double x, double v, Phase p) const {
+    if (wave) return p_def_rate_of(x, v, p, wave_at(t, p.running));
     return p.running ? p_def_rate(x, v, p, std::sin(w * t + phi), std::cos(w * t + phi)) : p_def_rate(x, v, p, 0.0, 0.0);
   }
+  /// d P_def / dt given x_a's derivatives (ignored once stopped).
+  double p_def_rate_of(double x, double v, Phase p, const Derivatives& d) const {
+    const double xa1 = p.running ? d.v : 0.0, xa2 = p.running ? d.a : 0.0, xa3 = p.running ? d.j : 0.0;
+    const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
+    const double j = -ma_m * xa3 - (p.ground ? c_m * a + k_m * v : 0.0);
+    const double vA = v + xa1, aA = a + xa2, jA = j + xa3;
+    return m_p * (j * v + a * a) + m_a * (jA * vA + aA * aA);
+  }
+  /// d P_def / dt with the actuator's state from a ForcingAngle at the time.
+  inline double p_def_rate(double x, double v, Phase p, const ForcingAngle& f) const;
+  /// x_a from a ForcingAngle at the time [m].
+  inline double xa(const ForcingAngle& f) const;
+  /// x_a' from a ForcingAngle at the time [m/s].
+  inline double xa_dot(const ForcingAngle& f) const;
   /// d P_def / dt given the sine and cosine of the forcing angle (ignored once stopped).
   double p_def_rate(double x, double v, Phase p, double sin_th, double cos_th) const {
     const double s = p.running ? sin_th : 0.0, co = p.running ? cos_th : 0.0;
@@ -102,12 +166,19 @@ struct Model {
   /// Deformation power in the centre-of-mass frame, P_def = mu x_a' x_a'', mu = m_a m_p / m [W]:
   /// with the velocities and accelerations of both masses taken relative to the centre of mass,
   /// x'' drops out, so it is the actuator's alone (0 once stopped).
-  double p_def_com(double t, bool running) const { return m_a * m_p / m * xa_dot(t, running) * xa_ddot(t, running); }
+  double p_def_com(double t, bool running) const {
+    if (wave) {
+      const Derivatives d = wave_at(t, running);
+      return m_a * m_p / m * d.v * d.a;
+    }
+    return m_a * m_p / m * xa_dot(t, running) * xa_ddot(t, running);
+  }
   /// The supremum of p_def_com over 0 < t < T (its one-sided limits at the ends included), or 0
   /// where it is nowhere positive, as for the lab frame's peak. For the sine P_def = -(mu A^2 w^3
   /// / 2) sin(2 theta), whose maxima lie at theta = 3 pi / 4 + j pi: any theta interval of a
   /// half-turn holds one, so one sine cycle peaks at exactly 4 pi^3 mu A^2 f^3 (the paper's form).
   double peak_p_def_com() const {
+    if (wave) return peak_p_def_com_wave();
     const double top = 0.5 * m_a * m_p / m * A * A * w * w * w;
     const double span = w * T;  // the forcing angle's travel, 2 pi N
     double best = top;
@@ -122,6 +193,8 @@ struct Model {
     }
     return std::fmax(best, 0.0);
   }
+  /// peak_p_def_com for a general waveform (model.cpp): sampled and polished on each piece.
+  double peak_p_def_com_wave() const;
   /// Mechanical energy on the ground, E = m v^2/2 + k x^2/2 + m g x [J]; E <= 0 cannot reach x = 0.
   double energy(double x, double v) const { return 0.5 * m * v * v + 0.5 * k * x * x + m * g * x; }
   /// Contact state of a state at the start of a case: on the ground unless above 0 or rising at 0.
@@ -129,9 +202,13 @@ struct Model {
 };
 
 /// The forcing angle's sine and cosine at one time (NaN: none yet), so that the several uses at
-/// one time (a solver's calls, an event's rows) share one evaluation.
+/// one time (a solver's calls, an event's rows) share one evaluation; for a general waveform its
+/// derivatives there, on piece `piece` (the caller keeps it current, and resets the time when it
+/// changes: at a breakpoint the two pieces differ).
 struct ForcingAngle {
   double t = std::numeric_limits<double>::quiet_NaN(), sin = 0.0, cos = 0.0;
+  Derivatives d;
+  int piece = 0;
   /// Takes the values at `time` from a caller that already has them.
   void set(double time, double sin_th, double cos_th) {
     t = time;
@@ -141,9 +218,28 @@ struct ForcingAngle {
   /// Makes the values those at `time`, evaluating them unless they already are.
   void at(const Model& M, double time) {
     if (time == t) return;
+    if (M.wave) {
+      t = time;
+      d = M.wave->at(time, piece);
+      return;
+    }
     const double th = M.w * time + M.phi;
     set(time, std::sin(th), std::cos(th));
   }
+  /// Forgets the cached time (a new piece, or a new case).
+  void reset() { t = std::numeric_limits<double>::quiet_NaN(); }
 };
+
+inline double Model::accel(double x, double v, Phase p, const ForcingAngle& f) const {
+  return wave ? accel_of(x, v, p, f.d.a) : accel(x, v, p, f.sin);
+}
+inline double Model::p_def(double x, double v, Phase p, const ForcingAngle& f) const {
+  return wave ? p_def_of(x, v, p, f.d) : p_def(x, v, p, f.sin, f.cos);
+}
+inline double Model::p_def_rate(double x, double v, Phase p, const ForcingAngle& f) const {
+  return wave ? p_def_rate_of(x, v, p, f.d) : p_def_rate(x, v, p, f.sin, f.cos);
+}
+inline double Model::xa(const ForcingAngle& f) const { return wave ? f.d.x : A * f.sin; }
+inline double Model::xa_dot(const ForcingAngle& f) const { return wave ? f.d.v : A * w * f.cos; }
 
 }  // namespace liftoff::detail

@@ -11,7 +11,8 @@ Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult&
   out_.clear();
 }
 
-void Recorder::sample(double t, State s, Phase p) {
+void Recorder::sample(double t, State s, Phase p, int piece) {
+  if (model_.wave) return sample_wave(t, s, p, piece);
   Trajectory& tr = out_.trajectory;
   const double xa_dot = model_.xa_dot(t, p.running);
   tr.t.push_back(t);
@@ -23,6 +24,25 @@ void Recorder::sample(double t, State s, Phase p) {
   tr.p_def.push_back(model_.p_def_com(t, p.running));
   tr.p_def_lab.push_back(model_.p_def(t, s.x, s.v, p));
   tr.p_ext.push_back(model_.p_ext(t, s.x, s.v, p));
+  tr.on_ground.push_back(p.ground ? 1 : 0);
+  ++next_sample_;
+}
+
+void Recorder::sample_wave(double t, State s, Phase p, int piece) {
+  // A general waveform's row from its derivatives on the given piece (at a breakpoint the event's
+  // two rows take the two pieces' limits), or on the piece holding t.
+  const Model& M = model_;
+  const Derivatives d = !p.running ? M.wave_at(t, false) : M.wave->at(t, piece >= 0 ? piece : M.wave->piece_at(t));
+  Trajectory& tr = out_.trajectory;
+  tr.t.push_back(t);
+  tr.x.push_back(s.x);
+  tr.v.push_back(s.v);
+  tr.x_a.push_back(d.x);
+  tr.xa_dot.push_back(d.v);
+  tr.xA_dot.push_back(s.v + d.v);
+  tr.p_def.push_back(M.m_a * M.m_p / M.m * d.v * d.a);
+  tr.p_def_lab.push_back(M.p_def_of(s.x, s.v, p, d));
+  tr.p_ext.push_back(M.f_ext(s.x, s.v, p.ground) * (s.v + M.ma_m * d.v));
   tr.on_ground.push_back(p.ground ? 1 : 0);
   ++next_sample_;
 }
@@ -52,13 +72,37 @@ void Recorder::event_rows(double t, State before, Phase pb, State after, Phase p
 }
 
 void Recorder::power_candidate(double t, State s, Phase p) {
-  if (p.running) angle_.at(model_, t);
-  const double power = model_.p_def(s.x, s.v, p, angle_.sin, angle_.cos);
+  double power;
+  if (model_.wave) {
+    power = model_.p_def(t, s.x, s.v, p);  // the piece holding t (impulse() takes both limits)
+  } else {
+    if (p.running) angle_.at(model_, t);
+    power = model_.p_def(s.x, s.v, p, angle_.sin, angle_.cos);
+  }
   if (power > out_.peak_power_lab) out_.peak_power_lab = power;
 }
 
+void Recorder::impulse(double t, State before, State after, Phase p, int piece) {
+  Event& ev = out_.events.emplace_back();
+  ev.kind = EventKind::impulse;
+  ev.t = t;
+  ev.before = before;
+  ev.after = after;
+  // The one-sided limits of P_def: the piece that ends here before, the one that starts after.
+  const Derivatives left = model_.wave->at(t, piece - 1), right = model_.wave->at(t, piece);
+  out_.peak_power_lab = std::fmax(out_.peak_power_lab, std::fmax(model_.p_def_of(before.x, before.v, p, left),
+                                                                 model_.p_def_of(after.x, after.v, p, right)));
+  if (sampling_) {
+    const long saved = next_sample_;
+    sample(t, before, p, piece - 1);
+    sample(t, after, p, piece);
+    next_sample_ = saved;
+    if (next_sample_time() <= t) ++next_sample_;
+  }
+}
+
 void Recorder::start(State before, State after, Phase p) {
-  forcing_angle(0.0, model_.sin_start, model_.cos_start);
+  if (!model_.wave) forcing_angle(0.0, model_.sin_start, model_.cos_start);
   const double vcm = after.v + model_.ma_m * model_.xa_dot_start();
   work_ = -0.5 * model_.m * vcm * vcm;
   add_event(EventKind::start, 0.0, before, Phase{p.ground, false}, after, p);
@@ -92,8 +136,13 @@ void Recorder::touchdown(double t, State before, State after, bool running) {
   out_.flights.back().t_touchdown = t;
   if (running) {
     // The collision is an impulse of the ground, not work of spring, damper or gravity.
-    angle_.at(model_, t);
-    const double xa_dot = model_.A * model_.w * angle_.cos;
+    double xa_dot;
+    if (model_.wave) {
+      xa_dot = model_.xa_dot(t, true);
+    } else {
+      angle_.at(model_, t);
+      xa_dot = model_.A * model_.w * angle_.cos;
+    }
     const double vb = before.v + model_.ma_m * xa_dot, va = after.v + model_.ma_m * xa_dot;
     work_ -= 0.5 * model_.m * (va * va - vb * vb);
   }
@@ -105,7 +154,7 @@ void Recorder::actuator_stop(State before, State after, bool ground) {
   work_ += 0.5 * model_.m * vcm * vcm;
   out_.work = work_;
   stopped_ = true;
-  forcing_angle(T, model_.sin_stop, model_.cos_stop);
+  if (!model_.wave) forcing_angle(T, model_.sin_stop, model_.cos_stop);
   add_event(EventKind::actuator_stop, T, before, Phase{ground, true}, after, Phase{ground, false});
   if (!ground) {
     // The flight's highest point so far may be this instant, if the stop jump turns v negative.

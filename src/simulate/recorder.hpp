@@ -18,8 +18,9 @@ class Recorder {
   bool sampling() const { return sampling_; }
   /// Time of the next trajectory sample [s].
   double next_sample_time() const { return double(next_sample_) * dt_; }
-  /// Records the sample row due at next_sample_time() and advances to the next.
-  void sample(double t, State s, Phase p);
+  /// Records the sample row due at next_sample_time() and advances to the next (a general
+  /// waveform's x_a on `piece`, or on the piece holding t if negative).
+  void sample(double t, State s, Phase p, int piece = -1);
   /// Records the rows due up to and including t_end along a closed-form state(t). Uniform
   /// samples stop at the time limit T + time_after_stop, the span whose row count
   /// Simulator::run bounds: a last ballistic flight can outlast it by far (a 1e300 m jump).
@@ -48,6 +49,9 @@ class Recorder {
   void touchdown(double t, State before, State after, bool running);
   /// t = T: the actuator stops; `before` in the running phase, `after` with the stop jump.
   void actuator_stop(State before, State after, bool ground);
+  /// A jump of x_a' at the start of a general waveform's piece `piece` (t a breakpoint): v jumps
+  /// from `before` to `after`.
+  void impulse(double t, State before, State after, Phase p, int piece);
   /// A local maximum of P_def while the actuator runs.
   void power_max(double t, State s, Phase p);
   /// Airborne with the actuator stopped: the flight is ballistic, so its apex and touchdown are
@@ -65,6 +69,7 @@ class Recorder {
   [[gnu::always_inline]] inline void power_candidate(double t, State s, Phase p);
   // The two trajectory rows of an event (out of line: they are only written when sampling).
   void event_rows(double t, State before, Phase pb, State after, Phase pa);
+  void sample_wave(double t, State s, Phase p, int piece);
   void open_flight(double t, State s);
   void summarise();
 

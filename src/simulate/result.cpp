@@ -26,10 +26,20 @@ void JumpResult::clear() {
   t_end = defaults_of_scalars.t_end;
   status = defaults_of_scalars.status;
   stats = defaults_of_scalars.stats;
+  method = defaults_of_scalars.method;
   message.clear();
   flights.clear();
   events.clear();
   trajectory.clear();
+}
+
+const char* to_string(Method method) {
+  switch (method) {
+    case Method::cvode: return "cvode";
+    case Method::exact: return "exact";
+    case Method::automatic: return "auto";
+  }
+  return "unknown";
 }
 
 const char* to_string(Mode mode) {
@@ -62,6 +72,7 @@ const char* to_string(EventKind kind) {
     case EventKind::actuator_stop: return "actuator_stop";
     case EventKind::energy_exhausted: return "energy_exhausted";
     case EventKind::time_limit: return "time_limit";
+    case EventKind::impulse: return "impulse";
   }
   return "unknown";
 }

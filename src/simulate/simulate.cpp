@@ -13,7 +13,7 @@ namespace liftoff {
 
 void SolverOptions::validate() const {
   using namespace detail;
-  if (method != Method::cvode && method != Method::exact)
+  if (method != Method::cvode && method != Method::exact && method != Method::automatic)
     fail_parameter("method", double(static_cast<int>(method)), "unknown method");
   if (scheme != CvodeScheme::adams_fixed_point && scheme != CvodeScheme::bdf_newton_dense)
     fail_parameter("scheme", double(static_cast<int>(scheme)), "unknown CVODE scheme");
@@ -34,13 +34,40 @@ struct Simulator::Impl {
   SolverOptions options;
   std::unique_ptr<detail::CvodeSolver> cvode;
   std::unique_ptr<detail::ExactSolver> exact;
+
+  // The trajectory length is known in advance: refuse one that could not be stored.
+  void check_trajectory(const detail::Model& model) const {
+    if (!options.trajectory) return;
+    const double rows = (model.T + options.time_after_stop) / options.sample_interval;
+    if (!(rows < 1e8))
+      detail::fail_parameter("sample_interval", options.sample_interval, "gives more than 1e8 trajectory rows for this case");
+  }
+  // The method for a case: auto takes the closed forms wherever the model has them (the sine).
+  Method resolve(bool closed_forms) const {
+    if (options.method == Method::exact && !closed_forms)
+      throw InvalidArgument("method = exact: the exact method's closed forms cover the sine family only so far; "
+                            "use method = auto or cvode for this waveform");
+    if (options.method != Method::automatic) return options.method;
+    return closed_forms ? Method::exact : Method::cvode;
+  }
+  void run(const detail::Model& model, Method method, JumpResult& out) {
+    check_trajectory(model);
+    if (method == Method::exact) {
+      exact->run(model, out);
+    } else {
+      if (!cvode) cvode = std::make_unique<detail::CvodeSolver>(options);  // auto's first CVODE case
+      cvode->run(model, out);
+    }
+    out.method = method;
+    out.peak_power = model.peak_p_def_com();  // the actuator's alone: the same for either method
+  }
 };
 
 Simulator::Simulator(const SolverOptions& options) : impl_(std::make_unique<Impl>()) {
   options.validate();
   impl_->options = options;
   if (options.method == Method::cvode) impl_->cvode = std::make_unique<detail::CvodeSolver>(options);
-  if (options.method == Method::exact) impl_->exact = std::make_unique<detail::ExactSolver>(options);
+  if (options.method != Method::cvode) impl_->exact = std::make_unique<detail::ExactSolver>(options);
 }
 
 Simulator::~Simulator() = default;
@@ -53,18 +80,20 @@ void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpRe
   robot.validate();
   actuation.validate();
   const detail::Model model(robot, actuation);
-  // The trajectory length is known in advance: refuse one that could not be stored.
-  if (impl_->options.trajectory) {
-    const double rows = (model.T + impl_->options.time_after_stop) / impl_->options.sample_interval;
-    if (!(rows < 1e8))
-      detail::fail_parameter("sample_interval", impl_->options.sample_interval,
-                             "gives more than 1e8 trajectory rows for this case");
-  }
-  switch (impl_->options.method) {
-    case Method::cvode: impl_->cvode->run(model, out); break;
-    case Method::exact: impl_->exact->run(model, out); break;
-  }
-  out.peak_power = model.peak_p_def_com();  // the actuator's alone: the same for either method
+  impl_->run(model, impl_->resolve(true), out);
+}
+
+void Simulator::run(const RobotParams& robot, const Waveform& waveform, JumpResult& out) {
+  robot.validate();
+  waveform.validate();
+  const detail::Model model(robot, waveform);
+  impl_->run(model, impl_->resolve(waveform.sine() != nullptr), out);
+}
+
+JumpResult Simulator::run(const RobotParams& robot, const Waveform& waveform) {
+  JumpResult out;
+  run(robot, waveform, out);
+  return out;
 }
 
 JumpResult Simulator::run(const RobotParams& robot, const Actuation& actuation) {
@@ -76,6 +105,11 @@ JumpResult Simulator::run(const RobotParams& robot, const Actuation& actuation) 
 JumpResult simulate(const RobotParams& robot, const Actuation& actuation, const SolverOptions& options) {
   Simulator sim(options);
   return sim.run(robot, actuation);
+}
+
+JumpResult simulate(const RobotParams& robot, const Waveform& waveform, const SolverOptions& options) {
+  Simulator sim(options);
+  return sim.run(robot, waveform);
 }
 
 }  // namespace liftoff
