@@ -7,15 +7,28 @@ import numpy.typing as npt
 import pandas as pd
 
 __version__: str
+"""The version of the liftoff package and its C++ core."""
 MODES: tuple[str, ...]
+"""The names of the jump modes in the order of their codes: none, single, stutter, multi."""
 STATUSES: tuple[str, ...]
+"""The names of the case statuses in the order of their codes (ok first)."""
 RESULT_BYTES_PER_CASE: int
+"""Bytes of the C++ result columns per case of a sweep (83)."""
 
-class InvalidArgument(ValueError): ...
-class SolverError(RuntimeError): ...
+class InvalidArgument(ValueError):
+    """A bad parameter; the message names it and its value. A ValueError, so either may be caught."""
+
+class SolverError(RuntimeError):
+    """A SUNDIALS setup call failed; the message names the call and its flag."""
 
 class Robot:
-    """Parameters of the mass-spring robot (SI units); defaults are the paper's."""
+    """Parameters of the mass-spring robot (SI units); defaults are the paper's.
+
+    Every argument is keyword-only; give only what differs from the paper's robot, e.g.
+    ``Robot(k=6000.0)``. Give the damping as `zeta` (ratio) or `c` [N s/m], not both; neither
+    means zeta = 0.01. A bad value raises InvalidArgument (a ValueError) naming it. Robots pickle,
+    so they can be sent to other processes.
+    """
 
     def __init__(
         self,
@@ -29,96 +42,164 @@ class Robot:
         e: float = 0.8,
     ) -> None: ...
     @property
-    def m_a(self) -> float: ...
+    def m_a(self) -> float:
+        """Actuator + air-bearing mass [kg]."""
     @property
-    def m_p(self) -> float: ...
+    def m_p(self) -> float:
+        """Thrust-rod mass [kg]."""
     @property
-    def k(self) -> float: ...
+    def k(self) -> float:
+        """Series-spring stiffness [N/m]."""
     @property
-    def zeta(self) -> float: ...
+    def zeta(self) -> float:
+        """Damping ratio [-] (derived from c when the robot was given c)."""
     @property
-    def c(self) -> float: ...
+    def c(self) -> float:
+        """Damping coefficient [N s/m], c = 2 zeta sqrt(k m) when the robot was given zeta."""
     @property
-    def g(self) -> float: ...
+    def g(self) -> float:
+        """Effective gravity along the incline [m/s^2] (the paper's 0.276 * 9.81)."""
     @property
-    def e(self) -> float: ...
+    def e(self) -> float:
+        """Coefficient of restitution at touchdown [-], in [0, 1]."""
     @property
-    def m(self) -> float: ...
+    def m(self) -> float:
+        """Total mass m = m_a + m_p [kg]."""
     @property
-    def f0(self) -> float: ...
+    def f0(self) -> float:
+        """Undamped natural frequency f0 = sqrt(k/m) / (2 pi) [Hz]."""
 
 class State:
+    """Position x [m] and velocity v [m/s] of the bottom of the thrust rod (the top of the spring)."""
+
     @property
-    def x(self) -> float: ...
+    def x(self) -> float:
+        """Position of the rod's bottom [m]; < 0 on the ground, >= 0 airborne."""
     @property
-    def v(self) -> float: ...
+    def v(self) -> float:
+        """Velocity of the rod's bottom [m/s]."""
 
 class Flight:
+    """One flight, from a lift-off to the following touchdown."""
+
     @property
-    def t_liftoff(self) -> float: ...
+    def t_liftoff(self) -> float:
+        """Lift-off time [s]."""
     @property
-    def v_takeoff(self) -> float: ...
+    def v_takeoff(self) -> float:
+        """Rod velocity at lift-off [m/s]."""
     @property
-    def t_apex(self) -> float: ...
+    def t_apex(self) -> float:
+        """Time of the highest point [s]."""
     @property
-    def apex(self) -> float: ...
+    def apex(self) -> float:
+        """Highest x in this flight [m]."""
     @property
-    def t_touchdown(self) -> float: ...
-    def to_dict(self) -> dict[str, float]: ...
+    def t_touchdown(self) -> float:
+        """Touchdown time [s]; NaN if the case ended in the air."""
+    def to_dict(self) -> dict[str, float]:
+        """The flight's five fields as a dict."""
 
 class Event:
+    """A hybrid event, located exactly, with the state just before and just after its jump."""
+
     @property
-    def kind(self) -> str: ...
+    def kind(self) -> str:
+        """What happened: 'start', 'liftoff', 'apex', 'touchdown', 'actuator_stop',
+        'energy_exhausted' or 'time_limit'."""
     @property
-    def t(self) -> float: ...
+    def t(self) -> float:
+        """When [s]."""
     @property
-    def before(self) -> State: ...
+    def before(self) -> State:
+        """The State just before the event's jump."""
     @property
-    def after(self) -> State: ...
+    def after(self) -> State:
+        """The State just after the event's jump (e.g. v <- e v at a touchdown)."""
 
 class Trajectory:
+    """A sampled trajectory: uniform samples up to T + time_after_stop, and two rows, before and
+    after, at the exact time of every event. Each column is a numpy array; len() is the row count.
+    """
+
     @property
-    def t(self) -> npt.NDArray[np.float64]: ...
+    def t(self) -> npt.NDArray[np.float64]:
+        """Time [s]."""
     @property
-    def x(self) -> npt.NDArray[np.float64]: ...
+    def x(self) -> npt.NDArray[np.float64]:
+        """Rod position x [m]."""
     @property
-    def v(self) -> npt.NDArray[np.float64]: ...
+    def v(self) -> npt.NDArray[np.float64]:
+        """Rod velocity v [m/s]."""
     @property
-    def x_a(self) -> npt.NDArray[np.float64]: ...
+    def x_a(self) -> npt.NDArray[np.float64]:
+        """Actuator position relative to the rod, x_a [m]."""
     @property
-    def xa_dot(self) -> npt.NDArray[np.float64]: ...
+    def xa_dot(self) -> npt.NDArray[np.float64]:
+        """x_a' [m/s]."""
     @property
-    def xA_dot(self) -> npt.NDArray[np.float64]: ...
+    def xA_dot(self) -> npt.NDArray[np.float64]:
+        """Absolute actuator velocity x_A' = v + x_a' [m/s]."""
     @property
-    def p_def(self) -> npt.NDArray[np.float64]: ...
+    def p_def(self) -> npt.NDArray[np.float64]:
+        """Deformation power P_def [W]."""
     @property
-    def p_ext(self) -> npt.NDArray[np.float64]: ...
+    def p_ext(self) -> npt.NDArray[np.float64]:
+        """Power of the external forces, F_ext v_cm [W]."""
     @property
-    def on_ground(self) -> npt.NDArray[np.bool_]: ...
+    def on_ground(self) -> npt.NDArray[np.bool_]:
+        """True on the ground, False airborne."""
     def __len__(self) -> int: ...
-    def to_pandas(self) -> pd.DataFrame: ...
+    def to_pandas(self) -> pd.DataFrame:
+        """The trajectory as a pandas.DataFrame with the columns above, one row per sample or
+        event side."""
 
 class Result:
-    h_max: float
-    n_flights: int
-    mode: str
-    t_first_liftoff: float
-    t_liftoff: float
-    v_takeoff: float
-    flight_time: float
-    h_tof: float
-    peak_power: float
-    work: float
-    t_end: float
-    status: str
-    message: str
-    flights: list[Flight]
-    events: list[Event]
-    stats: dict[str, int]
-    trajectory: Optional[Trajectory]
-    def to_dict(self) -> dict[str, Any]: ...
+    """Results of one case (MODEL.md's names, SI units)."""
 
-def natural_frequency(robot: Optional[Robot] = None) -> float: ...
+    h_max: float
+    """Highest x reached [m]; 0 if no lift-off."""
+    n_flights: int
+    """Number of lift-offs before the case ended."""
+    mode: str
+    """Which flight was the highest: 'none' (no lift-off), 'single' (the first), 'stutter' (the
+    second) or 'multi' (a later one)."""
+    t_first_liftoff: float
+    """Time of the first lift-off [s]; NaN if none."""
+    t_liftoff: float
+    """Lift-off time of the highest flight [s] (the paper's time to lift-off)."""
+    v_takeoff: float
+    """Rod velocity at that lift-off [m/s]."""
+    flight_time: float
+    """Air time of the highest flight [s]."""
+    h_tof: float
+    """g flight_time^2 / 8 [m], the height the experiment measured from the time of flight."""
+    peak_power: float
+    """Maximum of P_def over 0 < t < T, impulses left out [W]."""
+    work: float
+    """Work of spring, damper and gravity on the centre of mass over [0, T] [J]."""
+    t_end: float
+    """Time the case ended [s]."""
+    status: str
+    """'ok', or why the case did not finish: 'time_limit', 'step_limit', 'event_limit' or
+    'solver_failure'."""
+    message: str
+    """The solver's message when status is 'solver_failure'; else empty."""
+    flights: list[Flight]
+    """Every Flight, in order."""
+    events: list[Event]
+    """Every Event, in order."""
+    stats: dict[str, int]
+    """Integrator work as a dict: steps (closed-form evaluations for the exact method),
+    rhs_evals, root_evals and restarts."""
+    trajectory: Optional[Trajectory]
+    """The sampled Trajectory, or None unless simulate(..., trajectory=True)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The scalar results, flights and stats as a plain dict (JSON-ready apart from NaN)."""
+
+def natural_frequency(robot: Optional[Robot] = None) -> float:
+    """Undamped natural frequency f0 = sqrt(k/m) / (2 pi) [Hz] of `robot` (default: the paper's,
+    11.168 Hz)."""
 def simulate(
     frequency: float,
     phase: float,
@@ -131,9 +212,21 @@ def simulate(
     trajectory: bool = False,
     sample_interval: Optional[float] = None,
     time_after_stop: Optional[float] = None,
-) -> Result: ...
-def hardware_threads() -> int: ...
-def grid_size(n_frequency: int, n_phase: int, n_amplitude: int, n_cycles: int, n_robots: int = 0) -> int: ...
+) -> Result:
+    """Simulates one case from rest through the actuation to its end and returns its Result.
+
+    The actuator moves x_a(t) = A sin(2 pi f t + phi) for 0 <= t <= T = N / f: `frequency` f
+    [Hz], `phase` phi [rad], `amplitude` A [m], `cycles` N (a positive real). `robot` defaults to
+    the paper's. `method` is 'cvode' (SUNDIALS CVODE with root finding, tolerances `rtol` and
+    `atol`, default 3e-10 and 1e-12) or 'exact' (closed-form segments; the tolerances are not
+    used). `trajectory=True` records the sampled trajectory every `sample_interval` seconds
+    (default 1e-4); `time_after_stop` is the time limit after T [s] (default 5). Bad values raise
+    InvalidArgument (a ValueError) naming the parameter; the GIL is released while C++ runs.
+    """
+def hardware_threads() -> int:
+    """The number of hardware threads, which a sweep uses when threads is None or 0."""
+def grid_size(n_frequency: int, n_phase: int, n_amplitude: int, n_cycles: int, n_robots: int = 0) -> int:
+    """The number of cases of a grid with these list sizes (n_robots = 0: one robot)."""
 def _sweep(
     frequency: Sequence[float],
     phase: Sequence[float],
