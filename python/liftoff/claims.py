@@ -27,9 +27,13 @@ class Claim:
     """One row of the claims table."""
 
     claim: str
+    """The paper's statement, as the report words it."""
     computed: str
+    """What this run computed for it, in words and numbers."""
     holds: bool
+    """Whether the computed numbers meet the criterion."""
     criterion: str
+    """The test applied, e.g. "ratio single / stutter >= 5"."""
 
 
 def _phi(phase: float) -> str:

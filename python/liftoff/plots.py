@@ -27,8 +27,8 @@ __all__ = [
     "trajectories",
 ]
 
-#: Marker colours of the jump modes.
 MODE_COLOURS = {"none": "#999999", "single": "#d95f02", "stutter": "#1b6ac9", "multi": "#1b9e77"}
+"""Marker colours of the jump modes."""
 #: Fill colours of the contact states: aerial, negative-force ground, positive-force ground.
 STATE_COLOURS = ("#e3e3e3", "#a9a9a9", "#ffffff")
 STATE_LABELS = ("aerial ($x>0$)", "ground, negative force ($-mg/k<x\\leq 0$)", "ground, positive force ($x\\leq -mg/k$)")

@@ -18,7 +18,6 @@ from .study import StudyConfig, StudyResults, run_study
 
 __all__ = ["FIGURES", "TABLES", "write_paper"]
 
-#: The figure files, in report order, with their captions.
 FIGURES = {
     "fig2_height_map.png": "Fig. 2: jump height over drive frequency and phase offset (A = {A} mm, N = {N}), jump-mode "
                            "regions outlined.",
@@ -27,8 +26,9 @@ FIGURES = {
     "fig4_trajectories.png": "Fig. 4: |absolute actuator velocity| and power input by external forces at φ = {phi}.",
     "amin.png": "Minimum lift-off amplitude A_min(f) for N = {N} and for continuous driving (N = {Nc}).",
 }
-#: The tables written as Parquet.
+"""The figure files `liftoff paper` writes, in report order, with their captions."""
 TABLES = ("sweep.parquet", "scan.parquet", "amin.parquet")
+"""The tables `liftoff paper` writes as Parquet: the Fig. 2 sweep, the Fig. 3 scan, the A_min curves."""
 
 
 def _write_table(frame: pd.DataFrame, path: Path) -> None:

@@ -46,9 +46,13 @@ __all__ = [
 ]
 
 FORMAT = "liftoff-sweep-dataset"
+"""The manifest's `format` field, which marks a directory as a liftoff sweep dataset."""
 FORMAT_VERSION = 1
+"""The version of the dataset layout this liftoff writes and reads."""
 MANIFEST = "_manifest.json"
+"""The manifest's file name inside the dataset directory."""
 DEFAULT_CHUNK = 50_000
+"""Cases per part file when write_sweep (or `liftoff sweep --out FILE.parquet`) is not told."""
 _PART_KEY = b"liftoff.part"
 _MESSAGES_KEY = b"liftoff.messages"
 _PART_RE = re.compile(r"^part-(\d+)\.parquet$")
@@ -70,11 +74,17 @@ class WriteReport:
     """What write_sweep did: cases in the grid, parts in all, parts computed now and found complete."""
 
     path: Path
+    """The dataset directory."""
     total: int
+    """Cases in the grid."""
     parts: int
+    """Part files in all."""
     computed: int
+    """Parts computed by this call (the redone ones included)."""
     skipped: int
+    """Complete parts found on disk and kept (resume only)."""
     redone: int  # parts found on disk but not complete (truncated, foreign, ...) and written again
+    """Parts found on disk but not complete (truncated, foreign, ...) and written again."""
 
 
 # --- the manifest -------------------------------------------------------------------------------

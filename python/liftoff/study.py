@@ -24,26 +24,47 @@ class StudyConfig:
     """Grids and settings of the study; paper() is the full one, quick() a reduced one for tests."""
 
     grid_frequencies: np.ndarray
+    """Fig. 2 frequencies [Hz]."""
     grid_phases: np.ndarray
+    """Fig. 2 phases [rad]."""
     scan_frequencies: np.ndarray
+    """The finer frequency scan behind Fig. 3 (best jump per phase) [Hz]."""
     scan_phases: np.ndarray
+    """Phases of the Fig. 3 scan [rad]."""
     half_pi_ratios: np.ndarray
+    """f/f0 of the scan at phi = pi/2 (the 0.72 f0 optimum)."""
     amin_frequencies: np.ndarray
+    """Frequencies of the A_min curves at `cycles` [Hz]."""
     amin_phases: np.ndarray
+    """Phases of the A_min curves at `cycles` [rad]."""
     continuous_frequencies: np.ndarray
+    """Frequencies of the A_min curves for continuous driving [Hz]."""
     continuous_phases: np.ndarray
+    """Phases of the A_min curves for continuous driving [rad]."""
     continuous_cycles: float = 40.0
+    """N of continuous driving."""
     amplitude: float = 0.004
+    """A of the grid and the scans [m]."""
     cycles: float = 1.0
+    """N of the grid, the scans, Fig. 4 and the first A_min curves."""
     fig4_phase: float = math.pi / 2
+    """Phase of the Fig. 4 trajectories [rad]."""
     fig4_ratios: tuple = (0.54, 0.72, 1.0)
+    """f/f0 of the Fig. 4 trajectories."""
     method: str = "exact"
+    """'exact' or 'cvode'."""
     rtol: Optional[float] = 1e-10
+    """CVODE's relative tolerance (used only with method 'cvode')."""
     atol: Optional[float] = 1e-12
+    """CVODE's absolute tolerance (used only with method 'cvode')."""
     threads: Optional[int] = None
+    """Worker threads; None: every hardware thread."""
     resolution: float = ENCODER_RESOLUTION
+    """Width at which the A_min bisection stops [m] (the experiment's encoder step)."""
     amplitude_max: float = 0.0064
+    """Upper end of the A_min bisection [m]."""
     name: str = "paper"
+    """The study's name in the report ('paper' or 'quick')."""
 
     @classmethod
     def paper(cls, **overrides) -> "StudyConfig":
@@ -92,15 +113,25 @@ class StudyResults:
     """Everything the figures and the claims are computed from."""
 
     config: StudyConfig
+    """The StudyConfig that ran."""
     method: str
+    """The integration method used."""
     f0: float
+    """The robot's natural frequency [Hz]."""
     robot: Robot
+    """The robot simulated (the paper's)."""
     grid: pd.DataFrame
+    """The Fig. 2 sweep, as liftoff.sweep returns it."""
     scan: pd.DataFrame
+    """The Fig. 3 scan."""
     half_pi: pd.DataFrame
+    """The scan at phi = pi/2."""
     amin: pd.DataFrame
+    """Both A_min tables, one after the other (columns frequency, phase, cycles, amplitude_min)."""
     trajectories: list = field(default_factory=list)  # (f/f0, Result) at fig4_phase
+    """(f/f0, Result with its trajectory) for each Fig. 4 case."""
     timings: dict = field(default_factory=dict)  # stage -> seconds
+    """Seconds per stage, by stage name."""
 
 
 def run_study(config: StudyConfig, progress: bool = True, log: Callable[[str], None] = print) -> StudyResults:

@@ -19,7 +19,6 @@ ArrayLike = Union[float, Sequence[float], np.ndarray]
 
 __all__ = ["sweep", "sweep_chunks", "min_amplitude", "RESULT_COLUMNS"]
 
-#: Result columns of a sweep, in MODEL.md's order, after the input columns.
 RESULT_COLUMNS = (
     "h_max",
     "n_flights",
@@ -35,6 +34,8 @@ RESULT_COLUMNS = (
     "status",
     "steps",
 )
+"""Result columns of a sweep, in MODEL.md's order, after the input columns (frequency, phase,
+amplitude, cycles, and robot when several robots are swept)."""
 
 # The categorical columns' dtypes, built once: from_codes with a ready dtype takes ~6 us, with a
 # list of categories ~100 us, a visible share of a ~6 ms sweep.
