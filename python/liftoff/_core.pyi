@@ -177,7 +177,7 @@ class Result:
     peak_power: float
     """Maximum of P_def over 0 < t < T, impulses left out [W]."""
     work: float
-    """Work of spring, damper and gravity on the centre of mass over [0, T] [J]."""
+    """Work of spring, damper and gravity on the centre of mass over 0 <= t <= T [J]."""
     t_end: float
     """Time the case ended [s]."""
     status: str
