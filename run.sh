@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The project's two commands, each doing its own set-up on a new Debian 12 machine as root:
 #   bash run.sh paper   the main job: reproduce the paper's results
-#   bash run.sh test    every test: ctest (C++) and pytest (Python)
+#   bash run.sh test    every test: ctest (C++), pytest (Python) and the docs site (mkdocs --strict)
 # Both are safe to run twice: installed packages, the venv and the builds are reused.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -10,7 +10,8 @@ VENV=$ROOT/.venv
 APT_PACKAGES=(build-essential cmake ninja-build python3 python3-dev python3-venv
               libsundials-dev libeigen3-dev catch2
               clang libclang-rt-14-dev libomp-14-dev)  # clang + libFuzzer; SUNDIALS' CMake wants OpenMP
-PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis)
+PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis
+             mkdocs-material "mkdocstrings[python]")  # the last two build the docs site
 
 log() { printf '\n== %s\n' "$*"; }
 
@@ -33,7 +34,7 @@ install_python() {
     python3 -m venv "$VENV"
   fi
   # Only ask the registry when something is missing: a second run stays offline and fast.
-  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis" 2>/dev/null; then
+  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis, mkdocs, mkdocstrings, material" 2>/dev/null; then
     log "pip install ${PY_PACKAGES[*]}"
     "$VENV/bin/pip" install -q --upgrade pip
     "$VENV/bin/pip" install -q "${PY_PACKAGES[@]}"
@@ -79,6 +80,14 @@ fuzz() {
   grep -E "^Done|stat::number_of_executed_units" "$dir/fuzz.log" || true
 }
 
+# The documentation site (mkdocs.yml, docs/) into build/site; --strict fails on any warning,
+# including a public Python name without a docstring (docs/hooks/docstrings.py). Not -q: MkDocs
+# 1.6's --quiet drops warnings before --strict counts them (mkdocs/mkdocs#4126).
+docs() {
+  log "mkdocs build --strict (the docs site, into build/site)"
+  NO_MKDOCS_2_WARNING=1 "$VENV/bin/mkdocs" build --strict -f "$ROOT/mkdocs.yml"
+}
+
 case "${1:-}" in
   paper)
     shift
@@ -97,6 +106,7 @@ case "${1:-}" in
     fuzz
     log "pytest"
     "$VENV/bin/python" -m pytest -q "$ROOT/tests/python"
+    docs
     ;;
   *)
     echo "usage: bash run.sh {paper|test}" >&2
