@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's two commands, each doing its own set-up on a new Debian 12 machine as root:
 #   bash run.sh paper   the main job: reproduce the paper's results
-#   bash run.sh test    every test: ctest (C++), pytest (Python) and the docs site (mkdocs --strict)
+#   bash run.sh test    every test: ctest (C++, also sanitized), the examples, the fuzzer, pytest
+#                       (Python) and the docs site (mkdocs --strict)
 # Both are safe to run twice: installed packages, the venv and the builds are reused.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -47,6 +48,13 @@ build_cpp() {
   log "cmake build (core, tests, bench)"
   cmake -S "$ROOT" -B "$ROOT/build/cpp" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$ROOT/build/cpp"
+}
+
+# The examples (examples/) in their small size into build/examples: the Python ones with the venv's
+# python, the C++ one built against the core installed from build/cpp (see examples/run.sh).
+examples() {
+  log "examples (small) into build/examples"
+  PYTHON="$VENV/bin/python" BUILD="$ROOT/build/cpp" bash "$ROOT/examples/run.sh" "$ROOT/build/examples"
 }
 
 # The C++ tests again under a sanitizer (address,undefined or thread), in build/<name>.
@@ -101,6 +109,7 @@ case "${1:-}" in
     build_cpp
     log "ctest"
     ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j2
+    examples
     sanitized_ctest asan address,undefined
     sanitized_ctest tsan thread
     fuzz

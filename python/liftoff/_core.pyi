@@ -13,7 +13,7 @@ MODES: tuple[str, ...]
 STATUSES: tuple[str, ...]
 """The names of the case statuses in the order of their codes (ok first)."""
 RESULT_BYTES_PER_CASE: int
-"""Bytes of the C++ result columns per case of a sweep (83)."""
+"""Bytes of the C++ result columns per case of a sweep."""
 
 class InvalidArgument(ValueError):
     """A bad parameter; the message names it and its value. A ValueError, so either may be caught."""
@@ -142,7 +142,11 @@ class Trajectory:
         """Absolute actuator velocity x_A' = v + x_a' [m/s]."""
     @property
     def p_def(self) -> npt.NDArray[np.float64]:
-        """Deformation power P_def [W]."""
+        """Deformation power in the centre-of-mass frame, P_def = mu x_a' x_a'', mu = m_a m_p / m
+        [W]."""
+    @property
+    def p_def_lab(self) -> npt.NDArray[np.float64]:
+        """P_def with lab-frame velocities, m_p x'' x' + m_a x_A'' x_A' [W]."""
     @property
     def p_ext(self) -> npt.NDArray[np.float64]:
         """Power of the external forces, F_ext v_cm [W]."""
@@ -175,7 +179,10 @@ class Result:
     h_tof: float
     """g flight_time^2 / 8 [m], the height the experiment measured from the time of flight."""
     peak_power: float
-    """Maximum of P_def over 0 < t < T, impulses left out [W]."""
+    """Maximum of P_def = mu x_a' x_a'' (centre-of-mass frame) over 0 < t < T, impulses left out;
+    0 if it is never positive [W]. It depends on the actuation alone: 4 pi^3 mu A^2 f^3 for N >= 1/2."""
+    peak_power_lab: float
+    """The same maximum for P_def with lab-frame velocities, x_p = x, x_A = x + x_a [W]."""
     work: float
     """Work of spring, damper and gravity on the centre of mass over 0 <= t <= T [J]."""
     t_end: float

@@ -47,7 +47,7 @@ __all__ = [
 
 FORMAT = "liftoff-sweep-dataset"
 """The manifest's `format` field, which marks a directory as a liftoff sweep dataset."""
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: peak_power in the centre-of-mass frame, peak_power_lab added
 """The version of the dataset layout this liftoff writes and reads."""
 MANIFEST = "_manifest.json"
 """The manifest's file name inside the dataset directory."""

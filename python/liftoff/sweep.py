@@ -29,6 +29,7 @@ RESULT_COLUMNS = (
     "flight_time",
     "h_tof",
     "peak_power",
+    "peak_power_lab",
     "work",
     "t_end",
     "status",

@@ -54,13 +54,14 @@ class Case {
 
   /// Runs the case from the start impulse to its end.
   void run();
-  /// Completes peak_power with the maxima of P_def on the running ground segments.
+  /// Completes peak_power_lab with the maxima of the lab-frame P_def on the running ground segments.
   void power_search();
   /// Closed-form evaluations so far (the exact method's counterpart of integrator steps).
   long evaluations() const { return evals_; }
 
  private:
   Outcome ground_running(double t0, State s0);
+  [[gnu::cold, gnu::noinline]] Outcome ground_nonfinite(const Point& p, double D_taylor, double B);
   Outcome air_running(double t0, State s0);
   Outcome ground_stopped(double t0, State s0);
   void air_power_maxima(const AirSegment& seg, double ta, double tb);
