@@ -44,6 +44,7 @@ add_library(liftoff_core
   src/simulate/recorder.cpp
   src/simulate/result.cpp
   src/simulate/simulate.cpp
+  src/sweep/batch.cpp
   src/sweep/min_amplitude.cpp
   src/sweep/sweep.cpp
 )

@@ -15,6 +15,7 @@
 
 #include "model/check.hpp"
 #include "liftoff/error.hpp"
+#include "sweep/columns.hpp"
 #include "sweep/parallel.hpp"
 #include "sweep/worker_simulators.hpp"
 
@@ -59,6 +60,10 @@ std::size_t available_memory() {
   return std::numeric_limits<std::size_t>::max();
 }
 
+}  // namespace
+
+namespace detail {
+
 void check_memory(std::size_t count, const SweepOptions& options) {
   const std::size_t limit = options.max_result_bytes != 0 ? options.max_result_bytes : available_memory();
   const double bytes = double(count) * double(SweepResult::bytes_per_case);
@@ -73,8 +78,7 @@ void check_memory(std::size_t count, const SweepOptions& options) {
   }
 }
 
-// Copies one case's summary into row `row`; keeps the solver message of a failed case only.
-void store(const JumpResult& r, std::size_t row, SweepResult& out) {
+void store_row(const JumpResult& r, std::size_t row, SweepResult& out) {
   out.h_max[row] = r.h_max;
   out.n_flights[row] = r.n_flights;
   out.mode[row] = r.mode;
@@ -91,6 +95,10 @@ void store(const JumpResult& r, std::size_t row, SweepResult& out) {
   out.steps[row] = std::uint32_t(std::min<long>(r.stats.steps, std::numeric_limits<std::uint32_t>::max()));
   out.done[row] = 1;
 }
+
+}  // namespace detail
+
+namespace {
 
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
@@ -237,7 +245,7 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
   // claim, 5.63-5.75 ms at 105). A CVODE case takes ~140 us, and 256 claims balance them finely.
   const std::size_t chunk =
       sweep.chunk != 0 ? sweep.chunk
-                       : detail::auto_chunk(count, simulators.size(), simulators.method() == Method::exact ? 32 : 256);
+                       : detail::auto_chunk(count, simulators.size(), simulators.method() != Method::cvode ? 32 : 256);
   const bool complete = detail::parallel_for(
       count, simulators.size(), chunk, sweep, progress_offset, progress_total,
       [&](std::size_t worker, std::size_t row) {
@@ -246,7 +254,7 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
         const RobotParams& r = grid.robots.empty() ? robot : grid.robots[c.robot];
         JumpResult& result = scratch[worker].result;
         simulators[worker].run(r, c.actuation, result);
-        store(result, row, out);
+        detail::store_row(result, row, out);
         if (result.status != Status::ok && !result.message.empty())
           scratch[worker].messages.emplace_back(index, result.message);
       });
@@ -276,7 +284,7 @@ void run_sweep_range(const Grid& grid, std::size_t first, std::size_t count, Swe
     throw InvalidArgument("range [" + std::to_string(first) + ", " + std::to_string(first) + " + " +
                           std::to_string(count) + ") exceeds the grid's " + std::to_string(n) + " cases");
   sweep.validate();
-  check_memory(count, sweep);
+  detail::check_memory(count, sweep);
   detail::WorkerSimulators simulators = prepare(grid, robot, solver, sweep, count);
   sweep_range(grid, first, count, out, robot, simulators, sweep, 0, count);
 }
@@ -297,7 +305,7 @@ bool sweep_chunks(const Grid& grid, std::size_t cases_per_chunk, const ChunkCons
   sweep.validate();
   const std::size_t n = grid.size();
   const std::size_t per_chunk = std::min(cases_per_chunk, n);
-  check_memory(per_chunk, sweep);
+  detail::check_memory(per_chunk, sweep);
   detail::WorkerSimulators simulators = prepare(grid, robot, solver, sweep, per_chunk);
   SweepResult chunk;
   for (std::size_t first = 0; first < n; first += per_chunk) {

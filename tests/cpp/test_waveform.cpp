@@ -9,6 +9,7 @@
 
 #include "core_support.hpp"
 #include "liftoff/error.hpp"
+#include "liftoff/batch.hpp"
 #include "liftoff/waveform.hpp"
 
 using namespace liftoff;
@@ -298,4 +299,43 @@ TEST_CASE("peak_power of a general waveform is the maximum of mu x_a' x_a''", "[
     INFO(w.family());
     CHECK(r.peak_power == Approx(sampled).epsilon(1e-8).margin(1e-15));
   }
+}
+
+TEST_CASE("run_batch: robots x waveforms, each row the standalone case, bit-identical on 1 and 2 threads",
+          "[waveform][batch]") {
+  std::vector<Waveform> waves;
+  for (const double f : {7.0, 9.0, 16.0}) {
+    waves.emplace_back(drive(f, 1.0));
+    Harmonics h = one_term(drive(f, 4.5));
+    h.amplitudes.push_back(0.001);
+    h.phases.push_back(0.3);
+    waves.emplace_back(h);
+  }
+  waves.emplace_back(triangle(0.003, 0.08, 2));
+  RobotParams stiff;
+  stiff.k = 9000.0;
+  const std::vector<RobotParams> robots{RobotParams{}, stiff};
+  SolverOptions o;
+  o.method = Method::automatic;
+  SweepOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  two.chunk = 1;
+  const SweepResult a = run_batch(robots, waves, o, one), b = run_batch(robots, waves, o, two);
+  REQUIRE(a.size() == robots.size() * waves.size());
+  CHECK(bitwise_equal(a, b));
+  CHECK(a.n_done == a.size());
+  for (std::size_t row = 0; row < a.size(); ++row) {
+    const JumpResult r = simulate(robots[row / waves.size()], waves[row % waves.size()], o);
+    INFO("row " << row);
+    CHECK(a.h_max[row] == r.h_max);
+    CHECK(a.n_flights[row] == r.n_flights);
+    CHECK(a.peak_power[row] == r.peak_power);
+  }
+  std::vector<Waveform> bad = waves;
+  PiecewisePolynomial broken;
+  broken.breakpoints = {0.0, 0.1};
+  broken.coefficients = {{1.0}, {NAN}};
+  bad[2] = Waveform(broken);
+  CHECK_THROWS_WITH(run_batch(robots, bad, o), Catch::StartsWith("waveforms[2]: coefficients[1][0] = nan"));
 }
