@@ -27,6 +27,7 @@ nav:
   - The model: model.md
   - The CVODE path: cvode.md
   - The exact method: exact.md
+  - Waveforms: waveforms.md
   - Sweeps and the store: sweeps.md
   - Hardening: hardening.md
   - Performance: performance.md

@@ -11,7 +11,7 @@ VENV=$ROOT/.venv
 APT_PACKAGES=(build-essential cmake ninja-build python3 python3-dev python3-venv
               libsundials-dev libeigen3-dev catch2
               clang libclang-rt-14-dev libomp-14-dev)  # clang + libFuzzer; SUNDIALS' CMake wants OpenMP
-PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis
+PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis scipy
              mkdocs-material "mkdocstrings[python]")  # the last two build the docs site
 
 log() { printf '\n== %s\n' "$*"; }
@@ -35,7 +35,7 @@ install_python() {
     python3 -m venv "$VENV"
   fi
   # Only ask the registry when something is missing: a second run stays offline and fast.
-  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis, mkdocs, mkdocstrings, material" 2>/dev/null; then
+  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis, scipy, mkdocs, mkdocstrings, material" 2>/dev/null; then
     log "pip install ${PY_PACKAGES[*]}"
     "$VENV/bin/pip" install -q --upgrade pip
     "$VENV/bin/pip" install -q "${PY_PACKAGES[@]}"

@@ -20,6 +20,7 @@ from ._core import (
     simulate,
 )
 from .sweep import min_amplitude, sweep, sweep_chunks
+from .waveform import Waveform
 from .store import read_sweep, write_sweep
 from . import plots  # noqa: E402  (liftoff.plots: the paper's figures; matplotlib loads on first use)
 
@@ -32,6 +33,7 @@ __all__ = [
     "SolverError",
     "State",
     "Trajectory",
+    "Waveform",
     "__version__",
     "min_amplitude",
     "natural_frequency",

@@ -201,15 +201,37 @@ class Result:
     rhs_evals, root_evals and restarts."""
     trajectory: Optional[Trajectory]
     """The sampled Trajectory, or None unless simulate(..., trajectory=True)."""
+    method: str
+    """The method that ran, 'cvode' or 'exact' (method='auto' resolved)."""
     def to_dict(self) -> dict[str, Any]:
         """The scalar results, flights and stats as a plain dict (JSON-ready apart from NaN)."""
 
 def natural_frequency(robot: Optional[Robot] = None) -> float:
     """Undamped natural frequency f0 = sqrt(k/m) / (2 pi) [Hz] of `robot` (default: the paper's,
     11.168 Hz)."""
+class Waveform:
+    """Any actuation x_a(t) on [0, T] (the C++ core's); use liftoff.Waveform and its constructors."""
+
+    def __init__(self, spec: dict[str, Any]) -> None: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The waveform as a JSON-ready dict: its family and the keys its constructor takes."""
+    @property
+    def family(self) -> str:
+        """The family: 'sine', 'harmonics' or 'ppoly'."""
+    @property
+    def duration(self) -> float:
+        """The time the actuator stops, T [s]."""
+    @property
+    def n_impulses(self) -> int:
+        """The number of jumps of x_a' (at the start, the stop and breakpoints), each an impulse on the robot."""
+    @property
+    def pieces(self) -> int:
+        """The number of pieces (1 for families without breakpoints)."""
+    def _evaluate(self, t: npt.NDArray[np.float64], order: int) -> npt.NDArray[np.float64]: ...
+
 def simulate(
-    frequency: float,
-    phase: float,
+    frequency: Optional[float] = None,
+    phase: Optional[float] = None,
     amplitude: float = 0.004,
     cycles: float = 1.0,
     robot: Optional[Robot] = None,
@@ -219,14 +241,17 @@ def simulate(
     trajectory: bool = False,
     sample_interval: Optional[float] = None,
     time_after_stop: Optional[float] = None,
+    *,
+    waveform: Optional[Waveform] = None,
 ) -> Result:
     """Simulates one case from rest through the actuation to its end and returns its Result.
 
     The actuator moves x_a(t) = A sin(2 pi f t + phi) for 0 <= t <= T = N / f: `frequency` f
     [Hz], `phase` phi [rad], `amplitude` A [m], `cycles` N (a positive real). `robot` defaults to
     the paper's. `method` is 'cvode' (SUNDIALS CVODE with root finding, tolerances `rtol` and
-    `atol`, default 3e-10 and 1e-12) or 'exact' (closed-form segments; the tolerances are not
-    used). `trajectory=True` records the sampled trajectory every `sample_interval` seconds
+    `atol`, default 3e-10 and 1e-12), 'exact' (closed-form segments; the tolerances are not
+    used; the sine only, so far) or 'auto' (exact where the model has closed forms, else CVODE).
+    `waveform` (a Waveform) drives the case instead of frequency and phase. `trajectory=True` records the sampled trajectory every `sample_interval` seconds
     (default 1e-4); `time_after_stop` is the time limit after T [s] (default 5). Bad values raise
     InvalidArgument (a ValueError) naming the parameter; the GIL is released while C++ runs.
     """
@@ -247,6 +272,15 @@ def _sweep(
     progress: Optional[Callable[[int, int], None]] = None,
     first: int = 0,
     count: Optional[int] = None,
+) -> dict[str, Any]: ...
+def _batch(
+    waveforms: Sequence[Waveform],
+    robots: Optional[Sequence[Robot]] = None,
+    method: str = "auto",
+    threads: Optional[int] = None,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
 ) -> dict[str, Any]: ...
 def _min_amplitude(
     frequency: Sequence[float],

@@ -30,7 +30,7 @@ SHOWCASE_FIELDS = (
     ("work", "J"),
     ("status", ""),
 )
-METHODS = ("cvode", "exact")
+METHODS = ("cvode", "exact", "auto")
 
 _OPERATORS: dict[type, Callable[..., float]] = {
     ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
@@ -113,6 +113,37 @@ def _table_path(text: str) -> Path:
     return path
 
 
+def harmonic_terms(text: str) -> list:
+    """'A1:phi1,A2:phi2,...': the harmonics' amplitudes [m] and phases [rad], term k = 1, 2, ..."""
+    terms = []
+    for part in text.split(","):
+        pieces = part.split(":")
+        if len(pieces) != 2:
+            raise argparse.ArgumentTypeError(f"{part!r}: each term is AMPLITUDE:PHASE, e.g. 0.004:pi/2")
+        terms.append((number(pieces[0]), number(pieces[1])))
+    return terms
+
+
+def waveform_file(text: str):
+    """A waveform file: JSON as Waveform.save / to_dict writes it, or a CSV of samples t,x (a clamped spline)."""
+    from .waveform import Waveform
+
+    path = Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{text!r}: no such file")
+    try:
+        if path.suffix.lower() == ".csv":
+            import pandas as pd
+
+            table = pd.read_csv(path)
+            if not {"t", "x"} <= set(table.columns):
+                raise ValueError(f"{text}: a waveform CSV needs the columns t and x, found {list(table.columns)}")
+            return Waveform.from_samples(table["t"].to_numpy(float), table["x"].to_numpy(float))
+        return Waveform.load(path)
+    except (ValueError, TypeError) as error:
+        raise argparse.ArgumentTypeError(str(error).splitlines()[0]) from None
+
+
 def _write_table(frame, path: Path) -> None:
     """A DataFrame to CSV or Parquet by the file name."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -170,15 +201,42 @@ def showcase(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate_drive(args: argparse.Namespace):
+    """The Waveform of --waveform or --harmonics, or None for the sine of --frequency and --phase."""
+    from .waveform import Waveform
+
+    if args.waveform is not None:
+        if args.harmonics is not None or args.frequency is not None or args.phase is not None:
+            args.parser.error("--waveform describes the whole drive: give no --frequency, --phase or --harmonics")
+        return args.waveform
+    if args.harmonics is not None:
+        if args.frequency is None or args.phase is not None:
+            args.parser.error("--harmonics needs --frequency (the base frequency) and takes no --phase")
+        amplitudes, phases = zip(*args.harmonics)
+        return Waveform.harmonics(args.frequency, amplitudes, phases, cycles=args.cycles)
+    if args.frequency is None or args.phase is None:
+        args.parser.error("give --frequency and --phase (a sine), --harmonics with --frequency, or --waveform")
+    return None
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     """Prints one case as JSON; --plot draws its trajectory."""
     tolerances = dict(rtol=args.rtol, atol=args.atol)
-    result = simulate(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
-                      trajectory=args.plot is not None, **tolerances)
+    wave = _simulate_drive(args)
     f0 = natural_frequency()
-    record = {"frequency": args.frequency, "phase": args.phase, "amplitude": args.amplitude, "cycles": args.cycles,
-              "method": args.method, "f_over_f0": args.frequency / f0}
-    record.update(result.to_dict())
+    if wave is None:
+        result = simulate(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
+                          trajectory=args.plot is not None, **tolerances)
+        record = {"frequency": args.frequency, "phase": args.phase, "amplitude": args.amplitude, "cycles": args.cycles,
+                  "method": args.method, "f_over_f0": args.frequency / f0}
+        duration = args.cycles / args.frequency
+    else:
+        result = simulate(waveform=wave, method=args.method, trajectory=args.plot is not None, **tolerances)
+        record = {"waveform": wave.to_dict(), "method": args.method}
+        duration = wave.duration
+    fields = result.to_dict()
+    fields["method_used"] = fields.pop("method")  # what ran ("auto" resolved); "method" is what was asked
+    record.update(fields)
     print(json.dumps(_jsonable(record), indent=2, allow_nan=False))
     if args.plot is not None:
         _use_agg()
@@ -187,9 +245,12 @@ def run_simulate(args: argparse.Namespace) -> int:
         from .analysis import format_phase
         from .plots import case_figure
 
-        title = (f"f = {args.frequency:.4g} Hz (f/f0 = {args.frequency / f0:.3f}), φ = {format_phase(args.phase)}, "
-                 f"A = {args.amplitude * 1e3:g} mm, N = {args.cycles:g}: {result.mode}, h = {result.h_max * 1e3:.2f} mm")
-        fig = case_figure(result, t_stop=args.cycles / args.frequency, title=title)
+        if wave is None:
+            title = (f"f = {args.frequency:.4g} Hz (f/f0 = {args.frequency / f0:.3f}), φ = {format_phase(args.phase)}, "
+                     f"A = {args.amplitude * 1e3:g} mm, N = {args.cycles:g}: {result.mode}, h = {result.h_max * 1e3:.2f} mm")
+        else:
+            title = f"{wave!r}: {result.mode}, h = {result.h_max * 1e3:.2f} mm"
+        fig = case_figure(result, t_stop=duration, title=title)
         Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(args.plot, dpi=150)
         plt.close(fig)
@@ -288,10 +349,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="simulate one case and print its results as JSON",
                        description="Simulates one case and prints its results as JSON (NaN as null).")
-    p.add_argument("--frequency", type=number, required=True, metavar="F", help="drive frequency f [Hz]")
-    p.add_argument("--phase", type=number, required=True, metavar="P", help="phase offset phi [rad]")
+    p.add_argument("--frequency", type=number, default=None, metavar="F",
+                   help="drive frequency f [Hz] (the base frequency with --harmonics)")
+    p.add_argument("--phase", type=number, default=None, metavar="P", help="phase offset phi [rad] of the sine")
     p.add_argument("--amplitude", type=number, default=0.004, metavar="A", help="amplitude A [m] (default 0.004)")
     p.add_argument("--cycles", type=number, default=1.0, metavar="N", help="drive cycles N (default 1)")
+    p.add_argument("--harmonics", type=harmonic_terms, default=None, metavar="A1:P1,A2:P2,...",
+                   help="a harmonics waveform of base --frequency: term k has amplitude Ak [m] and phase Pk [rad]")
+    p.add_argument("--waveform", type=waveform_file, default=None, metavar="FILE",
+                   help="a waveform file: JSON (Waveform.save, to_dict) or a CSV of samples t,x (a clamped spline)")
     _solver_options(p)
     p.add_argument("--plot", metavar="FILE", default=None, help="also draw the trajectory into this image file")
     p.set_defaults(run=run_simulate, parser=p)

@@ -141,8 +141,8 @@ def _arguments(frequency, phase, amplitude, cycles, robot) -> dict:
 
 
 def sweep(
-    frequency: ArrayLike,
-    phase: ArrayLike,
+    frequency: Optional[ArrayLike] = None,
+    phase: Optional[ArrayLike] = None,
     amplitude: ArrayLike = 0.004,
     cycles: ArrayLike = 1,
     robot: Any = None,
@@ -151,6 +151,8 @@ def sweep(
     progress: bool = True,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
+    *,
+    waveform: Any = None,
 ) -> pd.DataFrame:
     """Simulates every case of the outer product of the arguments, in parallel.
 
@@ -159,7 +161,17 @@ def sweep(
     grid order: robot slowest, then cycles, amplitude, frequency, and phase fastest. Columns:
     the inputs, then RESULT_COLUMNS (``mode`` and ``status`` categorical). A grid whose results
     would not fit in memory raises ValueError: use sweep_chunks.
+
+    With ``waveform=`` (a Waveform or a list of them) instead of frequency and phase, every robot
+    runs every waveform: one row per (robot, waveform), robot slowest, with the columns
+    ``waveform`` (its index in the list), ``robot`` for several robots, then RESULT_COLUMNS.
     """
+    if waveform is not None:
+        if frequency is not None or phase is not None:
+            raise TypeError("sweep(): give either frequency and phase (a grid of sines) or waveform, not both")
+        return _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol)
+    if frequency is None or phase is None:
+        raise TypeError("sweep(): give frequency and phase (a grid of sines), or waveform")
     args = _arguments(frequency, phase, amplitude, cycles, robot)
     total = _core.grid_size(
         len(args["frequency"]), len(args["phase"]), len(args["amplitude"]), len(args["cycles"]),
@@ -173,6 +185,44 @@ def sweep(
     finally:
         bar.close()
     return _frame(columns, args["robots"] is not None and len(args["robots"]) > 1)
+
+
+def _waveforms(waveform: Any) -> list:
+    """One Waveform or a non-empty list of them."""
+    if isinstance(waveform, _core.Waveform):
+        return [waveform]
+    try:
+        waves = list(waveform)
+    except TypeError:
+        raise TypeError(f"waveform = {waveform!r}: must be a Waveform or a list of Waveforms") from None
+    if not waves:
+        raise ValueError("waveform: empty list; give at least one Waveform")
+    for i, w in enumerate(waves):
+        if not isinstance(w, _core.Waveform):
+            raise TypeError(f"waveform[{i}] = {w!r}: must be a Waveform")
+    return waves
+
+
+def _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol) -> pd.DataFrame:
+    waves = _waveforms(waveform)
+    robots = _robots(robot)
+    bar = _Progress(progress, len(waves) * (len(robots) if robots else 1), "sweep")
+    try:
+        columns = _core._batch(waves, robots=robots, method=method, threads=_threads(threads), rtol=rtol, atol=atol,
+                               progress=bar.callback())
+    finally:
+        bar.close()
+    data = {"waveform": columns["waveform"]}
+    if robots is not None and len(robots) > 1:
+        data["robot"] = columns["robot"]
+    for name in RESULT_COLUMNS:
+        data[name] = columns[name]
+    data["mode"] = pd.Categorical.from_codes(columns["mode"], dtype=_MODE_DTYPE)
+    data["status"] = pd.Categorical.from_codes(columns["status"], dtype=_STATUS_DTYPE)
+    frame = pd.DataFrame(data, index=pd.RangeIndex(0, len(columns["h_max"]), name="case"), copy=False)
+    frame.attrs["messages"] = dict(columns["messages"])
+    frame.attrs["cancelled"] = bool(columns["cancelled"])
+    return frame
 
 
 def sweep_chunks(

@@ -76,7 +76,8 @@ const std::vector<double>& trajectory_column(const Trajectory& tr, int i) {
 Method parse_method(const std::string& name) {
   if (name == "cvode") return Method::cvode;
   if (name == "exact") return Method::exact;
-  throw InvalidArgument("method = '" + name + "': unknown method (use 'cvode' or 'exact')");
+  if (name == "auto") return Method::automatic;
+  throw InvalidArgument("method = '" + name + "': unknown method (use 'auto', 'cvode' or 'exact')");
 }
 
 SolverOptions solver_options(const std::string& method, std::optional<double> rtol, std::optional<double> atol) {
@@ -185,6 +186,8 @@ void bind_core(py::module_& m) {
       .def_readonly("flights", &JumpResult::flights)
       .def_readonly("events", &JumpResult::events)
       .def_property_readonly("stats", [](const JumpResult& r) { return stats_dict(r.stats); })
+      .def_property_readonly("method", [](const JumpResult& r) { return to_string(r.method); },
+                             "the method that ran: 'cvode' or 'exact' (method='auto' resolved)")
       .def_property_readonly(
           "trajectory",
           [](py::object self) -> py::object {
@@ -215,6 +218,7 @@ void bind_core(py::module_& m) {
              for (const auto& f : r.flights) flights.append(flight_dict(f));
              d["flights"] = flights;
              d["stats"] = stats_dict(r.stats);
+             d["method"] = to_string(r.method);
              return d;
            },
            "The scalar results, flights and stats as a plain dict (JSON-ready apart from NaN).")
@@ -227,33 +231,43 @@ void bind_core(py::module_& m) {
 
   m.def(
       "simulate",
-      [](double frequency, double phase, double amplitude, double cycles, std::optional<RobotParams> robot,
-         const std::string& method, std::optional<double> rtol, std::optional<double> atol, bool trajectory,
-         std::optional<double> sample_interval, std::optional<double> time_after_stop) {
+      [](std::optional<double> frequency, std::optional<double> phase, double amplitude, double cycles,
+         std::optional<RobotParams> robot, const std::string& method, std::optional<double> rtol,
+         std::optional<double> atol, bool trajectory, std::optional<double> sample_interval,
+         std::optional<double> time_after_stop, const Waveform* waveform) {
         // 1. Convert everything while holding the GIL.
+        if (waveform && (frequency || phase))
+          throw py::type_error("simulate(): give either frequency and phase (a sine) or waveform, not both");
+        if (!waveform && !(frequency && phase))
+          throw py::type_error("simulate(): give frequency and phase (a sine), or waveform");
         SolverOptions options = solver_options(method, rtol, atol);
         options.trajectory = trajectory;
         if (sample_interval) options.sample_interval = *sample_interval;
         if (time_after_stop) options.time_after_stop = *time_after_stop;
         Actuation act;
-        act.frequency = frequency;
-        act.phase = phase;
-        act.amplitude = amplitude;
-        act.cycles = cycles;
+        if (!waveform) {
+          act.frequency = *frequency;
+          act.phase = *phase;
+          act.amplitude = amplitude;
+          act.cycles = cycles;
+        }
+        const std::optional<Waveform> wave = waveform ? std::optional<Waveform>(*waveform) : std::nullopt;
         const RobotParams r = robot.value_or(RobotParams{});
         // 2. Run the core without the GIL; 3. build Python objects after.
         JumpResult result;
         {
           py::gil_scoped_release release;
-          result = simulate(r, act, options);
+          result = wave ? simulate(r, *wave, options) : simulate(r, act, options);
         }
         return result;
       },
-      py::arg("frequency"), py::arg("phase"), py::arg("amplitude") = 0.004, py::arg("cycles") = 1.0,
-      py::arg("robot") = py::none(), py::arg("method") = "cvode", py::arg("rtol") = py::none(),
-      py::arg("atol") = py::none(), py::arg("trajectory") = false, py::arg("sample_interval") = py::none(),
-      py::arg("time_after_stop") = py::none(),
-      "Simulates one case: frequency [Hz], phase [rad], amplitude [m], cycles N; returns a Result.");
+      py::arg("frequency") = py::none(), py::arg("phase") = py::none(), py::arg("amplitude") = 0.004,
+      py::arg("cycles") = 1.0, py::arg("robot") = py::none(), py::arg("method") = "cvode",
+      py::arg("rtol") = py::none(), py::arg("atol") = py::none(), py::arg("trajectory") = false,
+      py::arg("sample_interval") = py::none(), py::arg("time_after_stop") = py::none(), py::kw_only(),
+      py::arg("waveform") = py::none(),
+      "Simulates one case, driven by the sine of frequency [Hz], phase [rad], amplitude [m] and cycles N, "
+      "or by any `waveform` (a Waveform); returns a Result.");
 }
 
 }  // namespace liftoff::python

@@ -35,6 +35,31 @@ py::array_t<std::uint8_t> codes_to_numpy(std::vector<Enum>&& values) {
                                    reinterpret_cast<const std::uint8_t*>(owned->data()), free_when_done);
 }
 
+}  // namespace
+
+void add_result_columns(SweepResult&& result, py::dict& out) {
+  out["h_max"] = to_numpy(std::move(result.h_max));
+  out["n_flights"] = to_numpy(std::move(result.n_flights));
+  out["mode"] = codes_to_numpy(std::move(result.mode));
+  out["t_first_liftoff"] = to_numpy(std::move(result.t_first_liftoff));
+  out["t_liftoff"] = to_numpy(std::move(result.t_liftoff));
+  out["v_takeoff"] = to_numpy(std::move(result.v_takeoff));
+  out["flight_time"] = to_numpy(std::move(result.flight_time));
+  out["h_tof"] = to_numpy(std::move(result.h_tof));
+  out["peak_power"] = to_numpy(std::move(result.peak_power));
+  out["peak_power_lab"] = to_numpy(std::move(result.peak_power_lab));
+  out["work"] = to_numpy(std::move(result.work));
+  out["t_end"] = to_numpy(std::move(result.t_end));
+  out["status"] = codes_to_numpy(std::move(result.status));
+  out["steps"] = to_numpy(std::move(result.steps));
+  out["done"] = to_numpy(std::move(result.done));
+  py::dict messages;
+  for (const auto& [index, text] : result.messages) messages[py::int_(index)] = text;
+  out["messages"] = messages;
+  out["cancelled"] = result.cancelled;
+  out["first"] = result.first;
+}
+
 /// SweepOptions whose progress callback takes the GIL (at most every 0.1 s, on the calling
 /// thread), lets a pending Ctrl-C raise there, and then calls Python's `progress(done, total)`.
 /// A raised Python error travels as error_already_set through the sweep, which stops its
@@ -50,6 +75,8 @@ SweepOptions sweep_options(std::optional<int> threads, py::object progress) {
   };
   return options;
 }
+
+namespace {
 
 std::vector<RobotParams> robot_list(const std::optional<std::vector<RobotParams>>& robots) {
   return robots.value_or(std::vector<RobotParams>{});
@@ -102,26 +129,7 @@ py::dict run_sweep_py(const py::array_t<double, py::array::c_style | py::array::
   out["amplitude"] = to_numpy(std::move(in_a));
   out["cycles"] = to_numpy(std::move(in_n));
   if (!in_robot.empty()) out["robot"] = to_numpy(std::move(in_robot));
-  out["h_max"] = to_numpy(std::move(result.h_max));
-  out["n_flights"] = to_numpy(std::move(result.n_flights));
-  out["mode"] = codes_to_numpy(std::move(result.mode));
-  out["t_first_liftoff"] = to_numpy(std::move(result.t_first_liftoff));
-  out["t_liftoff"] = to_numpy(std::move(result.t_liftoff));
-  out["v_takeoff"] = to_numpy(std::move(result.v_takeoff));
-  out["flight_time"] = to_numpy(std::move(result.flight_time));
-  out["h_tof"] = to_numpy(std::move(result.h_tof));
-  out["peak_power"] = to_numpy(std::move(result.peak_power));
-  out["peak_power_lab"] = to_numpy(std::move(result.peak_power_lab));
-  out["work"] = to_numpy(std::move(result.work));
-  out["t_end"] = to_numpy(std::move(result.t_end));
-  out["status"] = codes_to_numpy(std::move(result.status));
-  out["steps"] = to_numpy(std::move(result.steps));
-  out["done"] = to_numpy(std::move(result.done));
-  py::dict messages;
-  for (const auto& [index, text] : result.messages) messages[py::int_(index)] = text;
-  out["messages"] = messages;
-  out["cancelled"] = result.cancelled;
-  out["first"] = result.first;
+  add_result_columns(std::move(result), out);
   out["size"] = n;
   return out;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "liftoff/simulate.hpp"
+#include "liftoff/sweep.hpp"
 
 namespace liftoff::python {
 
@@ -27,8 +28,19 @@ py::array_t<T> to_numpy(std::vector<T>&& values) {
   return py::array_t<T>({owned->size()}, {sizeof(T)}, owned->data(), free_when_done);
 }
 
-/// Parses a method name ("cvode" or "exact"); raises ValueError naming the value otherwise.
+/// Parses a method name ("cvode", "exact" or "auto"); raises ValueError naming the value otherwise.
 Method parse_method(const std::string& name);
+
+/// Moves a SweepResult's columns (h_max ... steps, done), its messages, `cancelled` and `first`
+/// into `out` as numpy arrays and Python objects.
+void add_result_columns(SweepResult&& result, py::dict& out);
+
+/// SweepOptions for `threads` (None: every hardware thread) whose progress callback takes the GIL,
+/// lets a pending Ctrl-C raise, then calls Python's `progress(done, total)` unless it is None.
+SweepOptions sweep_options(std::optional<int> threads, py::object progress);
+
+/// Registers Waveform and _batch.
+void bind_waveform(py::module_& m);
 
 /// Builds SolverOptions from Python's optional tolerances; None keeps the defaults.
 SolverOptions solver_options(const std::string& method, std::optional<double> rtol, std::optional<double> atol);

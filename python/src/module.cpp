@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
   py::register_exception<liftoff::SolverError>(m, "SolverError", PyExc_RuntimeError);
   liftoff::python::bind_core(m);
   liftoff::python::bind_sweep(m);
+  liftoff::python::bind_waveform(m);
 }
