@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "liftoff/batch.hpp"
 #include "liftoff/error.hpp"
 #include "liftoff/sweep.hpp"
 
@@ -27,6 +28,7 @@ struct Config {
   bool quick = false;
   bool schemes = true;
   bool amin = true;
+  bool waveforms = true;
   std::vector<liftoff::Method> methods = {liftoff::Method::cvode, liftoff::Method::exact};
 };
 
@@ -61,6 +63,7 @@ void print_help() {
       "  --method M      cvode, exact or all (default all)\n"
       "  --no-schemes    skip the single-thread CVODE Adams vs BDF comparison\n"
       "  --no-amin       skip the min_amplitude part\n"
+      "  --no-waveforms  skip the waveform grids (run_batch) and the batch overhead\n"
       "  --quick         a 28 x 15 grid, 12 A_min frequencies and one repeat (a smoke test)\n"
       "  --json FILE     also write the results as JSON to FILE\n"
       "  --help          this text\n"
@@ -105,6 +108,8 @@ Config parse(int argc, char** argv) {
       c.schemes = false;
     } else if (a == "--no-amin") {
       c.amin = false;
+    } else if (a == "--no-waveforms") {
+      c.waveforms = false;
     } else if (a == "--method") {
       const std::string m = value();
       if (m == "cvode") c.methods = {liftoff::Method::cvode};
@@ -261,6 +266,144 @@ void bench_amin(const Config& cfg, liftoff::Method method, std::vector<Run>& run
   }
 }
 
+// The C2 cubic spline through n + 1 equally spaced samples of a sine, clamped to its end
+// velocities (scipy's CubicSpline(bc_type=((1, v0), (1, vT))), by the tridiagonal system for the
+// knots' slopes).
+liftoff::PiecewisePolynomial clamped_spline(const liftoff::Actuation& sine, int n) {
+  const double T = sine.duration(), h = T / n;
+  std::vector<double> t(n + 1), y(n + 1), m(n + 1);
+  for (int i = 0; i <= n; ++i) {
+    t[i] = T * i / n;
+    y[i] = sine.at(t[i]).x;
+  }
+  m[0] = sine.at(0.0).v;
+  m[n] = sine.at(T).v;
+  // h m[i-1] + 4 h m[i] + h m[i+1] = 3 (y[i+1] - y[i-1]) for the interior slopes (Thomas' algorithm).
+  std::vector<double> c(n + 1, 0.0), d(n + 1, 0.0);
+  for (int i = 1; i < n; ++i) {
+    const double rhs = 3.0 * (y[i + 1] - y[i - 1]) / h - (i == 1 ? m[0] : 0.0) - (i == n - 1 ? m[n] : 0.0);
+    const double denom = 4.0 - (i > 1 ? c[i - 1] : 0.0);
+    c[i] = 1.0 / denom;
+    d[i] = (rhs - (i > 1 ? d[i - 1] : 0.0)) / denom;
+  }
+  for (int i = n - 1; i >= 1; --i) m[i] = d[i] - (i < n - 1 ? c[i] * m[i + 1] : 0.0);
+  liftoff::PiecewisePolynomial p;
+  p.breakpoints = t;
+  p.coefficients.assign(4, std::vector<double>(n));
+  for (int i = 0; i < n; ++i) {
+    p.coefficients[0][i] = (2.0 * (y[i] - y[i + 1]) + h * (m[i] + m[i + 1])) / (h * h * h);
+    p.coefficients[1][i] = (3.0 * (y[i + 1] - y[i]) - h * (2.0 * m[i] + m[i + 1])) / (h * h);
+    p.coefficients[2][i] = m[i];
+    p.coefficients[3][i] = y[i];
+  }
+  return p;
+}
+
+// The paper grid's drives as waveforms of one family: the sine itself, harmonics with K = 4 (the
+// sine as the first term, three smaller ones), and the sine's 16-piece clamped cubic spline.
+std::vector<liftoff::Waveform> waveform_grid(const liftoff::Grid& grid, const std::string& family) {
+  std::vector<liftoff::Waveform> out;
+  for (double f : grid.frequency) {
+    for (double phi : grid.phase) {
+      liftoff::Actuation sine;
+      sine.frequency = f;
+      sine.phase = phi;
+      if (family == "sine") {
+        out.emplace_back(sine);
+      } else if (family == "harmonics") {
+        liftoff::Harmonics h;
+        h.frequency = f;
+        h.amplitudes = {0.004, 0.001, 0.0005, 0.00025};
+        h.phases = {phi, 0.3, 1.1, 2.0};
+        out.emplace_back(h);
+      } else {
+        out.emplace_back(clamped_spline(sine, 16));
+      }
+    }
+  }
+  return out;
+}
+
+// Each family on the paper grid through run_batch, one thread, beside the sine in the same run.
+void bench_waveforms(const Config& cfg, std::vector<Run>& runs) {
+  const liftoff::Grid grid = paper_grid(cfg.quick);
+  liftoff::SweepOptions one;
+  one.threads = 1;
+  for (const liftoff::Method method : {liftoff::Method::cvode, liftoff::Method::automatic}) {
+    liftoff::SolverOptions solver;
+    solver.method = method;
+    double sine_s = 0.0;
+    for (const char* family : {"sine", "harmonics", "ppoly"}) {
+      const std::vector<liftoff::Waveform> waves = waveform_grid(grid, family);
+      Run r;
+      r.section = "waveforms";
+      r.method = method == liftoff::Method::cvode ? "cvode" : "auto";
+      r.scheme = family;
+      r.cases = waves.size();
+      r.best_s = 1e300;
+      liftoff::SweepResult out;
+      for (int k = 0; k < cfg.repeat; ++k) {
+        const auto t0 = clock_type::now();
+        out = liftoff::run_batch(liftoff::RobotParams{}, waves, solver, one);
+        r.best_s = std::min(r.best_s, seconds_since(t0));
+      }
+      double steps = 0.0;
+      for (std::uint32_t n : out.steps) steps += n;
+      r.steps_per_case = steps / double(r.cases);
+      if (std::string(family) == "sine") sine_s = r.best_s;
+      r.speedup = r.best_s / sine_s;  // here: the time relative to the sine's
+      std::printf("  %-6s %-10s %9.4f s %8.2f us/case %7.1f steps/case  x%5.2f the sine's time\n", r.method.c_str(),
+                  family, r.best_s, 1e6 * r.best_s / double(r.cases), r.steps_per_case, r.speedup);
+      runs.push_back(r);
+    }
+  }
+}
+
+// A batch of 100 exact sine cases through run_batch against the same cases in a plain loop over
+// one Simulator: the batch's own cost (validation, the pool, the result columns) per batch.
+void bench_batch_overhead(const Config& cfg, std::vector<Run>& runs) {
+  std::vector<liftoff::Waveform> waves;
+  for (int i = 0; i < 100; ++i) {
+    liftoff::Actuation a;
+    a.frequency = 4.0 + 0.2 * i;
+    a.phase = 0.05 * i;
+    waves.emplace_back(a);
+  }
+  liftoff::SolverOptions solver;
+  solver.method = liftoff::Method::exact;
+  const int reps = cfg.quick ? 20 : 200;
+  double loop_best = 1e300;
+  liftoff::Simulator sim(solver);
+  liftoff::JumpResult result;
+  for (int k = 0; k < reps; ++k) {
+    const auto t0 = clock_type::now();
+    for (const auto& w : waves) sim.run(liftoff::RobotParams{}, w, result);
+    loop_best = std::min(loop_best, seconds_since(t0));
+  }
+  std::printf("  loop over Simulator::run: %8.1f us per 100 cases (best of %d)\n", 1e6 * loop_best, reps);
+  for (int threads : cfg.threads) {
+    liftoff::SweepOptions options;
+    options.threads = threads;
+    double best = 1e300;
+    for (int k = 0; k < reps; ++k) {
+      const auto t0 = clock_type::now();
+      const liftoff::SweepResult out = liftoff::run_batch(liftoff::RobotParams{}, waves, solver, options);
+      best = std::min(best, seconds_since(t0));
+    }
+    Run r;
+    r.section = "batch_overhead";
+    r.method = "exact";
+    r.scheme = "100 sines";
+    r.threads = threads;
+    r.cases = waves.size();
+    r.best_s = best;
+    r.speedup = loop_best / best;
+    std::printf("  run_batch, %d thr:         %8.1f us per 100 cases (best of %d), x%.2f the loop's speed\n", threads,
+                1e6 * best, reps, r.speedup);
+    runs.push_back(r);
+  }
+}
+
 std::string load_average() {
   std::ifstream in("/proc/loadavg");
   std::string one;
@@ -307,6 +450,13 @@ int main(int argc, char** argv) {
     if (cfg.schemes) {
       std::printf("\nCVODE schemes, 1 thread (speed-up relative to Adams):\n");
       bench_schemes(cfg, runs);
+    }
+    if (cfg.waveforms) {
+      std::printf("\nwaveforms on the paper grid through run_batch, 1 thread (harmonics K = 4; ppoly: the sine's "
+                  "16-piece clamped cubic spline):\n");
+      bench_waveforms(cfg, runs);
+      std::printf("\nbatch overhead: 100 exact cases\n");
+      bench_batch_overhead(cfg, runs);
     }
     if (cfg.amin) {
       std::printf("\nmin_amplitude: phi = pi/2, N = 1, resolution 6.25 um, amplitude_max 6.4 mm\n");

@@ -27,6 +27,9 @@ struct Harmonics {
   Derivatives at(double t, int piece = 0) const;
   /// The shortest period among the terms, 1 / (K f) [s].
   double time_scale() const;
+  /// The longest time the flight's guards (x and v) may go unchecked: 1/16 of the period of the
+  /// velocity-weighted frequency f sum |A_k| k^2 / sum |A_k| k, as the sine's 1/16 of its period [s].
+  double guard_interval(int piece = 0) const;
 };
 
 }  // namespace liftoff

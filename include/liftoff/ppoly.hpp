@@ -29,6 +29,9 @@ struct PiecewisePolynomial {
   int pieces() const { return int(breakpoints.size()) - 1; }
   /// The shortest piece [s].
   double time_scale() const;
+  /// The longest time the flight's guards (x and v) may go unchecked on piece `piece`: a quarter
+  /// of the piece, or T / 16 if that is longer (a fine spline is checked once a piece) [s].
+  double guard_interval(int piece) const;
 };
 
 }  // namespace liftoff

@@ -57,18 +57,27 @@ class Waveform {
   /// The jump of x_a' at the start of piece i > 0 (right minus left limit), snapped to 0 below
   /// round-off: |jump| <= 1e-9 of the largest |x_a'| at the breakpoints, plus 1e-15 m/s [m/s].
   double velocity_jump(int i) const;
+  /// The jump of x_a'' at the start of piece i > 0, snapped to 0 below round-off as velocity_jump
+  /// (1e-9 of the largest |x_a''| at the breakpoints, plus 1e-12 m/s^2) [m/s^2].
+  double acceleration_jump(int i) const;
+  /// The pieces at whose start x_a' or x_a'' jumps, then pieces(): where a solver must stop and
+  /// restart (across the other breakpoints, a C2 spline's, the motion is smooth enough to step).
+  std::vector<int> stops() const;
   /// The number of jumps of x_a', at the start and the stop (x_a' there against rest) and at
   /// breakpoints, counted above the same round-off threshold as velocity_jump.
   int n_impulses() const;
   /// The shortest time scale: a period of the fastest term, or the shortest piece [s].
   double time_scale() const;
+  /// The longest time the flight's guards x and v may go unchecked on piece `piece` (a solver's
+  /// step cap where it integrates the centre of mass exactly) [s].
+  double guard_interval(int piece) const;
   /// The sine, or null for another family.
   const Actuation* sine() const { return std::get_if<Actuation>(&family_); }
   /// The family's own parameters.
   const Family& parameters() const { return family_; }
 
  private:
-  double speed_scale() const;
+  double scale(int order) const;
   Family family_;
 };
 

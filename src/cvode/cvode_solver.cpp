@@ -165,21 +165,27 @@ void CvodeSolver::restart(double t, State s) {
   if (M.wave) {
     // This segment's piece of the waveform, also at its end (the breakpoint's left limit).
     angle_.piece = piece_;
+    angle_.last = stops_[stop_] - 1;
     angle_.reset();
     angle_.at(M, t);
   }
   yv[0] = cm_frame_ ? s.x + M.ma_m * (M.wave ? M.xa(angle_) : M.xa(t, true)) : s.x;
   yv[1] = cm_frame_ ? s.v + M.ma_m * (M.wave ? M.xa_dot(angle_) : M.xa_dot(t, true)) : s.v;
   sundials::check(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
+  if (M.wave) CVodeSetInitStep(mem, 0.0);  // CVODE's own first step, unless a breakpoint sets one
   root_calls_ = 0;
   // Exact ballistic steps would grow without bound; the guards x and v are sinusoids of
   // frequency f there, so a step of at most 1/16 of a period sees each of their crossings (for
-  // another waveform 1/16 of its shortest period or piece).
+  // another waveform its guard_interval).
   // On the ground, one period of the spring bounds the step: it never binds at sane tolerances,
   // but CVODE's first step has a lower bound of 100 eps |tout|, which for a huge time limit
   // (time_after_stop = 1e20) would otherwise step far past the dynamics and fail to converge.
   const double ground_max_step = 2.0 * M_PI / std::sqrt(M.k_m);
-  const double air_max_step = M.wave ? M.wave->time_scale() / 16.0 : 1.0 / (16.0 * M.w / (2.0 * M_PI));
+  double air_max_step = 1.0 / (16.0 * M.w / (2.0 * M_PI));
+  if (M.wave) {
+    air_max_step = M.wave->guard_interval(piece_);
+    for (int i = piece_ + 1; i < stops_[stop_]; ++i) air_max_step = std::min(air_max_step, M.wave->guard_interval(i));
+  }
   sundials::check(CVodeSetMaxStep(mem, cm_frame_ ? air_max_step : ground_max_step), "CVodeSetMaxStep");
   // Only this phase's guards, each with the direction that a root just handled cannot repeat:
   // lift-off upward on the ground, touchdown downward in the air; v falls through 0 at maxima
@@ -203,6 +209,8 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
   root_search_cut_ = false;
   angle_ = ForcingAngle{};  // another case: another angle
   piece_ = 0;
+  stop_ = 0;
+  if (model.wave) stops_ = model.wave->stops();
   Recorder rec(model, options_, out);
   const Model& M = model;
   t_limit_ = M.T + options_.time_after_stop;
@@ -315,11 +323,17 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
     if (phase_.running && t < M.T) {
       // A breakpoint of the waveform: the next piece, after the impulse of x_a''s jump (none
       // in the centre-of-mass frame, where the robot's momentum is unchanged).
-      ++piece_;
+      piece_ = stops_[stop_++];
       const double jump = M.wave->velocity_jump(piece_);
       const State after{s.x, s.v - M.ma_m * jump};
       if (jump != 0.0) rec.impulse(t, s, after, phase_, piece_);
+      // The motion goes on across the breakpoint: the next piece starts from the last step size
+      // instead of CVODE's cautious first step (a rejected step shrinks it where an impulse or a
+      // jump of x_a'' needs that), about 7 steps fewer per breakpoint.
+      double h_last = 0.0;
+      CVodeGetLastStep(mem_.get(), &h_last);
       reinit(t, after);
+      CVodeSetInitStep(mem_.get(), h_last);
     } else if (phase_.running) {
       const State after{s.x, s.v + M.ma_m * M.xa_dot_stop()};
       rec.actuator_stop(s, after, phase_.ground);

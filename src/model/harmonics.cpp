@@ -48,4 +48,18 @@ Derivatives Harmonics::at(double t, int) const {
 
 double Harmonics::time_scale() const { return 1.0 / (double(amplitudes.size()) * frequency); }
 
+double Harmonics::guard_interval(int) const {
+  // x_a' = sum A_k k w cos(...): its zeros, and so the guards', are spaced by the frequency of the
+  // terms that carry the velocity, not by the fastest term's (a small harmonic adds ripples of
+  // its own size only).
+  double num = 0.0, den = 0.0;
+  for (std::size_t k = 0; k < amplitudes.size(); ++k) {
+    const double kk = double(k + 1), a = std::fabs(amplitudes[k]);
+    num += a * kk * kk;
+    den += a * kk;
+  }
+  const double f = den > 0.0 ? frequency * num / den : frequency;
+  return 1.0 / (16.0 * f);
+}
+
 }  // namespace liftoff

@@ -1,6 +1,7 @@
 #pragma once
 // Eq. 1 of the paper as plain functions of (t, x, v): the physics both solvers share.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -208,7 +209,7 @@ struct Model {
 struct ForcingAngle {
   double t = std::numeric_limits<double>::quiet_NaN(), sin = 0.0, cos = 0.0;
   Derivatives d;
-  int piece = 0;
+  int piece = 0, last = 0;  // the pieces the caller's time may fall in (a C2 spline's run of them)
   /// Takes the values at `time` from a caller that already has them.
   void set(double time, double sin_th, double cos_th) {
     t = time;
@@ -220,7 +221,8 @@ struct ForcingAngle {
     if (time == t) return;
     if (M.wave) {
       t = time;
-      d = M.wave->at(time, piece);
+      const int p = last > piece ? std::clamp(M.wave->piece_at(time), piece, last) : piece;
+      d = M.wave->at(time, p);
       return;
     }
     const double th = M.w * time + M.phi;

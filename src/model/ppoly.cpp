@@ -79,6 +79,14 @@ int PiecewisePolynomial::piece_at(double t) const {
   return std::clamp(i, 0, pieces() - 1);
 }
 
+double PiecewisePolynomial::guard_interval(int piece) const {
+  // On one polynomial piece v is a polynomial of degree <= 4 plus the flight's linear term, so a
+  // few checks a piece see its sign changes; a piece shorter than T / 16 is one step of a fine
+  // spline, whose pieces each hold about one of the motion's features.
+  const double length = breakpoints[std::size_t(piece) + 1] - breakpoints[std::size_t(piece)];
+  return std::max(0.25 * length, duration() / 16.0);
+}
+
 double PiecewisePolynomial::time_scale() const {
   double shortest = breakpoints.back() - breakpoints.front();
   for (std::size_t i = 1; i < breakpoints.size(); ++i) shortest = std::min(shortest, breakpoints[i] - breakpoints[i - 1]);

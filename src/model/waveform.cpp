@@ -73,25 +73,52 @@ Derivatives Waveform::at(double t) const {
   return at(t, piece_at(t));
 }
 
-double Waveform::speed_scale() const {
-  // The largest |x_a'| at the ends of the pieces: the scale against which a jump is round-off.
+double Waveform::scale(int order) const {
+  // The largest |x_a'| (order 1) or |x_a''| (order 2) at the ends of the pieces: the scale
+  // against which a jump is round-off.
   double scale = 0.0;
-  for (int i = 0; i < pieces(); ++i)
-    scale = std::max({scale, std::fabs(at(piece_start(i), i).v), std::fabs(at(piece_start(i + 1), i).v)});
+  for (int i = 0; i < pieces(); ++i) {
+    const Derivatives a = at(piece_start(i), i), b = at(piece_start(i + 1), i);
+    scale = std::max({scale, std::fabs(order == 1 ? a.v : a.a), std::fabs(order == 1 ? b.v : b.a)});
+  }
   return scale;
 }
 
 double Waveform::velocity_jump(int i) const {
   if (i <= 0 || i >= pieces()) return 0.0;
   const double t = piece_start(i), jump = at(t, i).v - at(t, i - 1).v;
-  return std::fabs(jump) <= 1e-9 * speed_scale() + 1e-15 ? 0.0 : jump;
+  return std::fabs(jump) <= 1e-9 * scale(1) + 1e-15 ? 0.0 : jump;
+}
+
+double Waveform::acceleration_jump(int i) const {
+  if (i <= 0 || i >= pieces()) return 0.0;
+  const double t = piece_start(i), jump = at(t, i).a - at(t, i - 1).a;
+  return std::fabs(jump) <= 1e-9 * scale(2) + 1e-12 ? 0.0 : jump;
+}
+
+std::vector<int> Waveform::stops() const {
+  std::vector<int> out;
+  if (pieces() > 1) {
+    const double tv = 1e-9 * scale(1) + 1e-15, ta = 1e-9 * scale(2) + 1e-12;
+    for (int i = 1; i < pieces(); ++i) {
+      const double t = piece_start(i);
+      const Derivatives l = at(t, i - 1), r = at(t, i);
+      if (std::fabs(r.v - l.v) > tv || std::fabs(r.a - l.a) > ta) out.push_back(i);
+    }
+  }
+  out.push_back(pieces());
+  return out;
 }
 
 int Waveform::n_impulses() const {
-  const double threshold = 1e-9 * speed_scale() + 1e-15;
+  const double threshold = 1e-9 * scale(1) + 1e-15;
   int n = (std::fabs(at(0.0, 0).v) > threshold) + (std::fabs(at(duration(), pieces() - 1).v) > threshold);
   for (int i = 1; i < pieces(); ++i) n += velocity_jump(i) != 0.0;
   return n;
+}
+
+double Waveform::guard_interval(int piece) const {
+  return std::visit([piece](const auto& f) { return f.guard_interval(piece); }, family_);
 }
 
 double Waveform::time_scale() const {
