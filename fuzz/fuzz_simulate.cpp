@@ -1,6 +1,8 @@
 // libFuzzer target: arbitrary bytes become RobotParams, Actuation and SolverOptions (raw double
 // bit patterns, NaN, +/-inf, huge, tiny, zero, negative, near the paper's values), simulated
-// with both methods, and a small run_sweep. InvalidArgument is an accepted outcome; anything
+// with both methods, and a small run_sweep; and waveforms of the harmonics and ppoly families
+// (any number of terms or pieces, any degree, any values) simulated with every method and in a
+// small run_batch. InvalidArgument is an accepted outcome; anything
 // else (another exception, a crash, a sanitizer report, a hang past -timeout) is a failure.
 //
 //   cmake -S . -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIFTOFF_BUILD_FUZZ=ON \
@@ -17,6 +19,7 @@
 #include <limits>
 #include <vector>
 
+#include "liftoff/batch.hpp"
 #include "liftoff/error.hpp"
 #include "liftoff/simulate.hpp"
 #include "liftoff/sweep.hpp"
@@ -179,6 +182,65 @@ void small_sweep(FuzzedDataProvider& in, const RobotParams& robot, SolverOptions
   }
 }
 
+// A harmonics or ppoly waveform from the input: sizes around and past the limits (K up to 34,
+// degree up to 6, up to 6 pieces), breakpoints as running sums (sometimes decreasing or equal),
+// and values from next_double.
+Waveform make_waveform(FuzzedDataProvider& in) {
+  if (in.ConsumeBool()) {
+    Harmonics h;
+    h.frequency = next_double(in, 11.0);
+    h.cycles = next_double(in, 1.0);
+    h.offset = in.ConsumeBool() ? next_double(in, 0.001) : 0.0;
+    const int k = in.ConsumeIntegralInRange<int>(0, 34);
+    for (int i = 0; i < k; ++i) h.amplitudes.push_back(next_double(in, 0.004 / (i + 1)));
+    const int kp = in.ConsumeBool() ? k : in.ConsumeIntegralInRange<int>(0, 34);  // sometimes a mismatch
+    for (int i = 0; i < kp; ++i) h.phases.push_back(next_double(in, 1.0));
+    return Waveform(h);
+  }
+  PiecewisePolynomial p;
+  const int pieces = in.ConsumeIntegralInRange<int>(0, 6), rows = in.ConsumeIntegralInRange<int>(0, 7);
+  double t = in.ConsumeBool() ? 0.0 : next_double(in, 0.0);
+  p.breakpoints.push_back(t);
+  for (int i = 0; i < pieces; ++i) p.breakpoints.push_back(t += next_double(in, 0.02));
+  // Mostly continuous pieces, so that many pass validation: each piece's constant term is the
+  // previous piece's end value unless the input says otherwise.
+  p.coefficients.assign(std::size_t(rows), std::vector<double>(std::size_t(pieces), 0.0));
+  for (int i = 0; i < pieces; ++i)
+    for (int j = 0; j < rows; ++j) p.coefficients[std::size_t(j)][std::size_t(i)] = next_double(in, 0.004);
+  if (rows > 0 && pieces > 1 && in.ConsumeBool()) {
+    for (int i = 1; i < pieces; ++i) {
+      double end = 0.0;
+      const double h = p.breakpoints[std::size_t(i)] - p.breakpoints[std::size_t(i) - 1];
+      for (int j = 0; j < rows; ++j) end = end * h + p.coefficients[std::size_t(j)][std::size_t(i) - 1];
+      p.coefficients[std::size_t(rows) - 1][std::size_t(i)] = end;
+    }
+  }
+  return Waveform(p);
+}
+
+void simulate_waveform(FuzzedDataProvider& in, const RobotParams& robot, SolverOptions o) {
+  const Waveform w = make_waveform(in);
+  o.trajectory = false;
+  o.max_steps = std::min(o.max_steps, 5000L);
+  for (const Method m : {Method::cvode, Method::exact, Method::automatic}) {
+    o.method = m;
+    try {
+      const JumpResult r = simulate(robot, w, o);
+      check_result(r);
+      if (m == Method::exact) std::abort();  // the exact method has no closed forms for these yet
+    } catch (const InvalidArgument&) {
+    }
+  }
+  SweepOptions s;
+  s.threads = in.ConsumeIntegralInRange<int>(1, 2);
+  o.method = Method::automatic;
+  try {
+    const SweepResult r = run_batch(robot, {w, Waveform(make_actuation(in))}, o, s);
+    if (r.size() != 2 || r.n_done != 2 || r.cancelled) std::abort();
+  } catch (const InvalidArgument&) {
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -188,5 +250,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const SolverOptions options = make_options(in);
   simulate_both(robot, act, options);
   if (in.ConsumeBool()) small_sweep(in, robot, options);
+  if (in.ConsumeBool()) simulate_waveform(in, robot, options);
   return 0;
 }
