@@ -65,8 +65,11 @@ std::size_t available_memory() {
 namespace detail {
 
 void check_memory(std::size_t count, const SweepOptions& options) {
-  const std::size_t limit = options.max_result_bytes != 0 ? options.max_result_bytes : available_memory();
   const double bytes = double(count) * double(SweepResult::bytes_per_case);
+  // A table under 16 MiB is left to the allocator: reading /proc/meminfo costs about as much as
+  // a dozen exact cases, which a small batch (an optimiser's population) pays every call.
+  if (options.max_result_bytes == 0 && bytes <= double(std::size_t(16) << 20)) return;
+  const std::size_t limit = options.max_result_bytes != 0 ? options.max_result_bytes : available_memory();
   if (bytes > double(limit)) {
     char buffer[320];
     std::snprintf(buffer, sizeof buffer,
