@@ -57,22 +57,25 @@ def _values(name: str, value: Any) -> np.ndarray:
     return np.ascontiguousarray(array)
 
 
+def _items(value: Any, kind: type, name: str, expected: str) -> list:
+    """One `kind` or a non-empty list of them, TypeError or ValueError naming `name` otherwise."""
+    if isinstance(value, kind):
+        return [value]
+    try:
+        items = list(value)
+    except TypeError:
+        raise TypeError(f"{name} = {value!r}: must be {expected}") from None
+    if not items:
+        raise ValueError(f"{name}: empty list; give at least one {kind.__name__}")
+    for i, item in enumerate(items):
+        if not isinstance(item, kind):
+            raise TypeError(f"{name}[{i}] = {item!r}: must be a {kind.__name__}")
+    return items
+
+
 def _robots(robot: Any) -> Optional[list]:
     """None (the paper's robot), one Robot, or a list of Robots swept as the slowest axis."""
-    if robot is None:
-        return None
-    if isinstance(robot, _core.Robot):
-        return [robot]
-    try:
-        robots = list(robot)
-    except TypeError:
-        raise TypeError(f"robot = {robot!r}: must be None, a Robot or a list of Robots") from None
-    if not robots:
-        raise ValueError("robot: empty list; give at least one Robot")
-    for i, r in enumerate(robots):
-        if not isinstance(r, _core.Robot):
-            raise TypeError(f"robot[{i}] = {r!r}: must be a Robot")
-    return robots
+    return None if robot is None else _items(robot, _core.Robot, "robot", "None, a Robot or a list of Robots")
 
 
 def _threads(threads: Optional[int]) -> Optional[int]:
@@ -189,18 +192,7 @@ def sweep(
 
 def _waveforms(waveform: Any) -> list:
     """One Waveform or a non-empty list of them."""
-    if isinstance(waveform, _core.Waveform):
-        return [waveform]
-    try:
-        waves = list(waveform)
-    except TypeError:
-        raise TypeError(f"waveform = {waveform!r}: must be a Waveform or a list of Waveforms") from None
-    if not waves:
-        raise ValueError("waveform: empty list; give at least one Waveform")
-    for i, w in enumerate(waves):
-        if not isinstance(w, _core.Waveform):
-            raise TypeError(f"waveform[{i}] = {w!r}: must be a Waveform")
-    return waves
+    return _items(waveform, _core.Waveform, "waveform", "a Waveform or a list of Waveforms")
 
 
 def _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol) -> pd.DataFrame:

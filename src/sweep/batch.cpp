@@ -56,12 +56,7 @@ SweepResult run_batch(const std::vector<RobotParams>& robots, const std::vector<
     detail::store_row(result, row, out);
     if (result.status != Status::ok && !result.message.empty()) scratch[worker].messages.emplace_back(row, result.message);
   });
-  for (auto& worker : scratch)
-    for (auto& [index, text] : worker.messages) out.messages.emplace(index, std::move(text));
-  std::size_t done = 0;
-  for (std::uint8_t d : out.done) done += d;
-  out.n_done = done;
-  out.cancelled = !complete;
+  detail::finish_rows(scratch, complete, out);
   return out;
 }
 

@@ -261,12 +261,7 @@ void sweep_range(const Grid& grid, std::size_t first, std::size_t count, SweepRe
         if (result.status != Status::ok && !result.message.empty())
           scratch[worker].messages.emplace_back(index, result.message);
       });
-  for (auto& worker : scratch)
-    for (auto& [index, text] : worker.messages) out.messages.emplace(index, std::move(text));
-  std::size_t n = 0;
-  for (std::uint8_t d : out.done) n += d;
-  out.n_done = n;
-  out.cancelled = !complete;
+  detail::finish_rows(scratch, complete, out);
 }
 
 // Validates everything up front, so that no worker throws for bad input.
