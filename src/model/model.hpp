@@ -28,38 +28,26 @@ struct Model {
   // Robot.
   double m, m_a, m_p, k, c, g, e;
   double ma_m, c_m, k_m;  // m_a/m, c/m, k/m
-  // Actuation.
-  double A, w, phi, T, N;
+  // Actuation: the sine's parameters (all 0 for another waveform; T is then its duration).
+  double A = 0.0, w = 0.0, phi = 0.0, T = 0.0, N = 0.0;
   // The forcing angle's sine and cosine at the start (phi) and at the stop (2 pi N + phi), which
   // every case needs several times.
-  double sin_start, cos_start, sin_stop, cos_stop;
-  // Any waveform but the sine (null for the sine, whose fields above then hold); T is its duration.
+  double sin_start = 0.0, cos_start = 0.0, sin_stop = 0.0, cos_stop = 0.0;
+  // Any waveform but the sine (null for the sine, whose fields above then hold).
   const Waveform* wave = nullptr;
 
   /// A case driven by a waveform: the sine's own fields, or `wave` for another family (which
   /// must outlive the model).
-  Model(const RobotParams& robot, const Waveform& waveform)
-      : Model(robot, waveform.sine() ? *waveform.sine() : Actuation{}) {
-    if (waveform.sine()) return;
-    wave = &waveform;
-    A = w = phi = N = 0.0;
-    T = waveform.duration();
-    sin_start = cos_start = sin_stop = cos_stop = 0.0;
+  Model(const RobotParams& robot, const Waveform& waveform) : Model(robot) {
+    if (const Actuation* sine = waveform.sine()) {
+      set_sine(*sine);
+    } else {
+      wave = &waveform;
+      T = waveform.duration();
+    }
   }
-
-  Model(const RobotParams& robot, const Actuation& act)
-      : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()),
-        g(robot.g), e(robot.e), ma_m(m_a / m), c_m(c / m), k_m(k / m),
-        A(act.amplitude), w(act.omega()), phi(act.phase), T(act.duration()), N(act.cycles) {
-    if (!(act.frequency > 0.0)) return;  // the placeholder of a general waveform
-    // By the exact solver's inline e^{i x} (within an ulp of the library's sin and cos, and two
-    // library calls fewer per case), once for each angle.
-    const exact::Cx start = exact::expi(phi), stop = exact::expi(2.0 * M_PI * N + phi);
-    sin_start = start.im;
-    cos_start = start.re;
-    sin_stop = stop.im;
-    cos_stop = stop.re;
-  }
+  /// A case driven by the sine.
+  Model(const RobotParams& robot, const Actuation& act) : Model(robot) { set_sine(act); }
 
   /// x_a and its derivatives of a general waveform at t while running (right limits at a
   /// breakpoint), or held once stopped.
@@ -200,6 +188,25 @@ struct Model {
   double energy(double x, double v) const { return 0.5 * m * v * v + 0.5 * k * x * x + m * g * x; }
   /// Contact state of a state at the start of a case: on the ground unless above 0 or rising at 0.
   static bool starts_on_ground(State s) { return s.x < 0.0 || (s.x == 0.0 && s.v <= 0.0); }
+
+ private:
+  explicit Model(const RobotParams& robot)
+      : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()), g(robot.g), e(robot.e),
+        ma_m(m_a / m), c_m(c / m), k_m(k / m) {}
+  void set_sine(const Actuation& act) {
+    A = act.amplitude;
+    w = act.omega();
+    phi = act.phase;
+    T = act.duration();
+    N = act.cycles;
+    // By the exact solver's inline e^{i x} (within an ulp of the library's sin and cos, and two
+    // library calls fewer per case), once for each angle.
+    const exact::Cx start = exact::expi(phi), stop = exact::expi(2.0 * M_PI * N + phi);
+    sin_start = start.im;
+    cos_start = start.re;
+    sin_stop = stop.im;
+    cos_stop = stop.re;
+  }
 };
 
 /// The forcing angle's sine and cosine at one time (NaN: none yet), so that the several uses at
