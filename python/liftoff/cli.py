@@ -261,6 +261,31 @@ def run_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _port(text: str) -> int:
+    """A TCP port, 0 to 65535 (0: any free port)."""
+    value = positive_int(text)
+    if value > 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} must be <= 65535")
+    return value
+
+
+def run_explore(args: argparse.Namespace) -> int:
+    """Serves the explore page (the optional extra liftoff[explore]) until Ctrl-C."""
+    try:
+        from .explore import serve
+    except ImportError as error:
+        if error.name and error.name.split(".")[0] in ("dash", "plotly", "flask", "werkzeug"):
+            print(f"liftoff explore needs Dash ({error.name} is missing): pip install 'liftoff[explore]'",
+                  file=sys.stderr)
+            return 2
+        raise
+    try:
+        return serve(host=args.host, port=args.port)
+    except OSError as error:  # a busy port, an unknown host: one line, no traceback
+        print(f"liftoff explore: {error.strerror or error}", file=sys.stderr)
+        return 1
+
+
 def _solver_options(p: argparse.ArgumentParser, method_default: str = "cvode") -> None:
     p.add_argument("--method", choices=METHODS, default=method_default, help=f"integration method (default {method_default})")
     p.add_argument("--rtol", type=number, default=None, help="CVODE relative tolerance (default: the core's 3e-10)")
@@ -330,6 +355,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="output file: .parquet or .csv (default: CSV to stdout)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run_amin, parser=p)
+
+    p = sub.add_parser("explore", help="a local web page: the paper's map redraws as you move the sliders",
+                       description="Serves a page where sliders set the drive and the robot and the jump-height "
+                                   "map, its mode regions and optima redraw at once; clicking a cell shows that "
+                                   "jump. Needs the optional extra: pip install 'liftoff[explore]'.")
+    p.add_argument("--port", type=_port, default=8050, help="TCP port (default 8050; 0: any free port)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to listen on (default 127.0.0.1, this machine only)")
+    p.set_defaults(run=run_explore, parser=p)
 
     p = sub.add_parser("showcase", help="simulate the paper's stutter and single jumps and print them")
     p.add_argument("--method", choices=METHODS, default="cvode", help="integration method")
