@@ -9,8 +9,11 @@ ROOT=$PWD
 VENV=$ROOT/.venv
 APT_PACKAGES=(build-essential cmake ninja-build python3 python3-dev python3-venv
               libsundials-dev libeigen3-dev catch2
-              clang libclang-rt-14-dev libomp-14-dev)  # clang + libFuzzer; SUNDIALS' CMake wants OpenMP
-PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis)
+              clang libclang-rt-14-dev libomp-14-dev  # clang + libFuzzer; SUNDIALS' CMake wants OpenMP
+              chromium)  # the browser tests of liftoff explore (Playwright drives Debian's Chromium)
+# playwright is pinned to a version that drives Debian 12's chromium (it cannot download its own browsers here).
+PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis
+             "dash>=4" playwright==1.65.2)
 
 log() { printf '\n== %s\n' "$*"; }
 
@@ -33,7 +36,7 @@ install_python() {
     python3 -m venv "$VENV"
   fi
   # Only ask the registry when something is missing: a second run stays offline and fast.
-  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis" 2>/dev/null; then
+  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis, dash, playwright" 2>/dev/null; then
     log "pip install ${PY_PACKAGES[*]}"
     "$VENV/bin/pip" install -q --upgrade pip
     "$VENV/bin/pip" install -q "${PY_PACKAGES[@]}"
