@@ -19,6 +19,7 @@ import dash
 from dash import Input, Output, Patch, State, dcc, html, no_update
 
 from ..analysis import format_phase
+from ..cli import number
 from .compute import (
     KNOBS,
     RANGES,
@@ -28,7 +29,6 @@ from .compute import (
     _target,
     case_data,
     compute_map,
-    default_values,
     nearest_cell,
     parse,
     python_snippet,
@@ -108,8 +108,6 @@ def _knob_row(knob: Knob) -> html.Div:
 
 
 def _slider_start(knob: Knob) -> float:
-    from ..cli import number
-
     return number(knob.default)
 
 
@@ -381,11 +379,3 @@ def create_app() -> dash.Dash:
             return no_update, f"Internal error ({type(error).__name__}): no download; the server's log has the details."
 
     return app
-
-
-def default_settings() -> Settings:
-    """The page's first map: the paper's Fig. 2 grid and robot."""
-    parsed = parse(default_values())
-    assert parsed.settings is not None, parsed.errors
-    return parsed.settings
-

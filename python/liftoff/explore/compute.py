@@ -49,7 +49,7 @@ __all__ = [
 ]
 
 METHODS = ("exact", "cvode")
-#: Grid points per axis the page accepts (400 x 400 is 160 000 jumps, about 0.4 s exact here).
+#: Grid points per axis the page accepts (400 x 400 is 160 000 jumps: an update of about 1 s here, exact).
 MAX_POINTS = 400
 #: Drive cycles the page accepts: more would make one update take seconds (use liftoff sweep).
 MAX_CYCLES = 100.0
