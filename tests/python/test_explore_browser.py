@@ -198,6 +198,20 @@ def test_a_slider_moved_with_the_keyboard_redraws_the_map_as_liftoff_sweep(page)
     assert "k=6000.0" in page.inner_text("#command")
 
 
+def test_the_map_follows_a_slider_while_it_is_dragged(page):
+    wait_for_map(page, expected_map())
+    box = page.locator("#A-slider [role=slider]").bounding_box()
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] / 2 - 25, box["y"] + box["height"] / 2, steps=5)
+    # Still held: updatemode="drag" has sent the value, and the map has followed it.
+    page.wait_for_function("() => document.getElementById('A').value !== '4'", timeout=UPDATE_TIMEOUT_MS)
+    amplitude_mm = float(page.input_value("#A"))
+    assert 0 < amplitude_mm < 4
+    wait_for_map(page, expected_map(amplitude=amplitude_mm / 1000))
+    page.mouse.up()
+
+
 def test_twenty_slider_moves_each_redraw_the_right_map_and_the_times_are_recorded(page):
     """The 300 ms target is measured and written to build/explore/timings.json, not asserted: the
     callback's time on the server, the page's own request-to-redrawn-map time (#draw-ms), and
