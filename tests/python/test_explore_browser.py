@@ -110,7 +110,11 @@ def page(browser, server):
     page.on("console", lambda message: errors.append(message.text) if message.type == "error" else None)
     page.on("pageerror", lambda error: errors.append(str(error)))
     page.goto(server)
-    page.wait_for_selector("#case-table", timeout=UPDATE_TIMEOUT_MS)  # the first map and its highest jump
+    page.wait_for_selector("#case-table", timeout=UPDATE_TIMEOUT_MS)  # the first map's highest jump, and
+    page.wait_for_function("""() => {  // the map drawn (Plotly loads on its own, and may come later)
+        const gd = document.querySelector('#map .js-plotly-plot');
+        return !!gd && !!gd._fullData && gd._fullData.length > 0 && !!gd._fullData[0].z && gd._fullData[0].z.length > 0;
+    }""", timeout=UPDATE_TIMEOUT_MS)
     try:
         yield page
         assert errors == [], errors

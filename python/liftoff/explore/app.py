@@ -172,9 +172,9 @@ def _layout() -> html.Div:
     main = html.Main(className="views", children=[
         html.Div(id="page-msg", className="banner", role="alert"),
         html.Div(className="map-head", children=[
-            html.H2("Jump height over drive frequency and phase"),
+            html.H2("Jump height over drive frequency and phase", className="nowrap"),
             html.Span(className="timing", children=[
-                html.Span(id="timing"), "; drawn ", html.Span("–", id="draw-ms"), " ms after the request"]),
+                html.Span(id="timing"), " · drawn ", html.Span("–", id="draw-ms"), " ms after the request"]),
         ]),
         dcc.Graph(id="map", figure=skeleton, className="map", config={"displaylogo": False, "scrollZoom": False}),
         html.Div(id="optima", className="optima"),
@@ -313,7 +313,7 @@ def create_app() -> dash.Dash:
             unfinished = ", ".join(f"{n} {status}" for status, n in data.unfinished.items())
             page = f"Cases that did not end normally: {unfinished}." if unfinished else ""
             elapsed = (time.perf_counter() - start) * 1e3
-            timing = html.Span(f"{len(data.frame)} jumps: sweep {data.sweep_s * 1e3:.0f} ms, "
+            timing = html.Span(f"{len(data.frame)} jumps · sweep {data.sweep_s * 1e3:.0f} ms · "
                                f"update {elapsed:.0f} ms on the server",
                                **{"data-sweep-ms": f"{data.sweep_s * 1e3:.3f}", "data-update-ms": f"{elapsed:.3f}"})
             store = settings.to_store()
