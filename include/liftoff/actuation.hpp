@@ -35,6 +35,8 @@ struct Actuation {
   Derivatives at(double t, int piece = 0) const;
   /// The period 1 / f [s].
   double time_scale() const { return 1.0 / frequency; }
+  /// The period of the waveform, 1 / f [s].
+  double period() const { return 1.0 / frequency; }
   /// The longest time the flight's guards (x and v, sinusoids of frequency f) may go unchecked:
   /// 1/16 of the period [s].
   double guard_interval(int = 0) const { return 1.0 / (16.0 * frequency); }

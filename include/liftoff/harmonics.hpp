@@ -25,6 +25,8 @@ struct Harmonics {
   double duration() const { return cycles / frequency; }
   /// x_a and its first three derivatives at t in [0, T] (`piece` is ignored: no breakpoints).
   Derivatives at(double t, int piece = 0) const;
+  /// The period of the whole waveform, 1 / f [s] (every term repeats over it).
+  double period() const { return 1.0 / frequency; }
   /// The shortest period among the terms, 1 / (K f) [s].
   double time_scale() const;
   /// The longest time the flight's guards (x and v) may go unchecked: 1/16 of the period of the

@@ -1,6 +1,7 @@
 #pragma once
 // The piecewise-polynomial waveform family, in scipy.interpolate.PPoly's layout (MODEL.md, "Waveforms").
 
+#include <limits>
 #include <vector>
 
 #include "liftoff/derivatives.hpp"
@@ -29,6 +30,8 @@ struct PiecewisePolynomial {
   int pieces() const { return int(breakpoints.size()) - 1; }
   /// The shortest piece [s].
   double time_scale() const;
+  /// A piecewise polynomial does not repeat: infinite [s].
+  double period() const { return std::numeric_limits<double>::infinity(); }
   /// The longest time the flight's guards (x and v) may go unchecked on piece `piece`: a quarter
   /// of the piece, or T / 16 if that is longer (a fine spline is checked once a piece) [s].
   double guard_interval(int piece) const;

@@ -66,6 +66,8 @@ class Waveform {
   /// The number of jumps of x_a', at the start and the stop (x_a' there against rest) and at
   /// breakpoints, counted above the same round-off threshold as velocity_jump.
   int n_impulses() const;
+  /// The time after which the waveform repeats (1 / f for the sine and harmonics), or infinity [s].
+  double period() const;
   /// The shortest time scale: a period of the fastest term, or the shortest piece [s].
   double time_scale() const;
   /// The longest time the flight's guards x and v may go unchecked on piece `piece` (a solver's

@@ -121,6 +121,10 @@ double Waveform::guard_interval(int piece) const {
   return std::visit([piece](const auto& f) { return f.guard_interval(piece); }, family_);
 }
 
+double Waveform::period() const {
+  return std::visit([](const auto& f) { return f.period(); }, family_);
+}
+
 double Waveform::time_scale() const {
   return std::visit([](const auto& f) { return f.time_scale(); }, family_);
 }

@@ -339,3 +339,17 @@ TEST_CASE("run_batch: robots x waveforms, each row the standalone case, bit-iden
   bad[2] = Waveform(broken);
   CHECK_THROWS_WITH(run_batch(robots, bad, o), Catch::StartsWith("waveforms[2]: coefficients[1][0] = nan"));
 }
+
+TEST_CASE("peak_power of a periodic waveform is searched over one period, however long the drive", "[waveform][power]") {
+  // A million cycles (the case itself stops at max_steps) have the peak of one: P_def repeats.
+  Harmonics h = one_term(drive(7.0, 0.2, 0.003, 1.0));
+  h.amplitudes.push_back(0.0015);
+  h.phases.push_back(1.1);
+  Harmonics many = h;
+  many.cycles = 1e6;
+  SolverOptions o;
+  o.max_steps = 500;
+  const JumpResult one = simulate(RobotParams{}, Waveform(h), o), lots = simulate(RobotParams{}, Waveform(many), o);
+  CHECK(lots.status == Status::step_limit);
+  CHECK(lots.peak_power == Approx(one.peak_power).epsilon(1e-12));
+}
