@@ -7,6 +7,7 @@ import ast
 import json
 import math
 import operator
+import os
 import sys
 import time
 from pathlib import Path
@@ -451,6 +452,12 @@ def main(argv: Optional[list[str]] = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`liftoff showcase | head`): the Python docs' idiom, so that the
+        # exit's own flush of stdout raises no second error and no traceback is printed.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     return 1
 
 

@@ -212,3 +212,11 @@ def test_threads_must_be_a_nonnegative_integer(command, value, capsys, tmp_path,
     monkeypatch.chdir(tmp_path)
     message = usage_error(_replace(_BASE[command], "--threads", value), capsys)
     assert "threads" in message, message
+
+
+def test_a_closed_pipe_ends_quietly():
+    # `liftoff showcase | head -1`: the reader leaves after one line; no BrokenPipeError traceback.
+    # timeout: a hang guard only (the command exits in about 2 s; 60 s is over 10 x that).
+    done = subprocess.run(f"{sys.executable} -m liftoff showcase | head -c 1", shell=True, capture_output=True,
+                          text=True, timeout=60)
+    assert "Traceback" not in done.stderr and "BrokenPipeError" not in done.stderr, done.stderr
