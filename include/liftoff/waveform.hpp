@@ -57,12 +57,16 @@ class Waveform {
   /// The jump of x_a' at the start of piece i > 0 (right minus left limit), snapped to 0 below
   /// round-off: |jump| <= 1e-9 of the largest |x_a'| at the breakpoints, plus 1e-15 m/s [m/s].
   double velocity_jump(int i) const;
-  /// The jump of x_a'' at the start of piece i > 0, snapped to 0 below round-off as velocity_jump
-  /// (1e-9 of the largest |x_a''| at the breakpoints, plus 1e-12 m/s^2) [m/s^2].
-  double acceleration_jump(int i) const;
-  /// The pieces at whose start x_a' or x_a'' jumps, then pieces(): where a solver must stop and
-  /// restart (across the other breakpoints, a C2 spline's, the motion is smooth enough to step).
-  std::vector<int> stops() const;
+  /// A breakpoint where a solver must stop and restart: the piece starting there, and the jump of
+  /// x_a' there (0 if only x_a'' jumps).
+  struct Stop {
+    int piece;             ///< the piece that starts at the breakpoint (pieces() for T)
+    double velocity_jump;  ///< velocity_jump(piece) [m/s]
+  };
+  /// The breakpoints where x_a' or x_a'' jumps above round-off (1e-9 of the largest |x_a''| at
+  /// the breakpoints, plus 1e-12 m/s^2, for x_a''), then {pieces(), 0}: across the other
+  /// breakpoints, a C2 spline's, the motion is smooth enough to step through.
+  std::vector<Stop> stops() const;
   /// The number of jumps of x_a', at the start and the stop (x_a' there against rest) and at
   /// breakpoints, counted above the same round-off threshold as velocity_jump.
   int n_impulses() const;
@@ -79,7 +83,13 @@ class Waveform {
   const Family& parameters() const { return family_; }
 
  private:
-  double scale(int order) const;
+  // The round-off thresholds of jumps of x_a' and x_a'' (see velocity_jump and stops).
+  struct RoundOff {
+    double v, a;
+  };
+  RoundOff round_off() const;
+  // The jumps of x_a' (v) and x_a'' (a) at the start of piece i > 0, each 0 below its threshold.
+  Derivatives jumps(int i, RoundOff threshold) const;
   Family family_;
 };
 

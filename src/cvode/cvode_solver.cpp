@@ -165,7 +165,7 @@ void CvodeSolver::restart(double t, State s) {
   if (M.wave) {
     // This segment's piece of the waveform, also at its end (the breakpoint's left limit).
     angle_.piece = piece_;
-    angle_.last = stops_[stop_] - 1;
+    angle_.last = stops_[stop_].piece - 1;
     angle_.reset();
     angle_.at(M, t);
   }
@@ -184,7 +184,7 @@ void CvodeSolver::restart(double t, State s) {
   double air_max_step = 1.0 / (16.0 * M.w / (2.0 * M_PI));
   if (M.wave) {
     air_max_step = M.wave->guard_interval(piece_);
-    for (int i = piece_ + 1; i < stops_[stop_]; ++i) air_max_step = std::min(air_max_step, M.wave->guard_interval(i));
+    for (int i = piece_ + 1; i < stops_[stop_].piece; ++i) air_max_step = std::min(air_max_step, M.wave->guard_interval(i));
   }
   sundials::check(CVodeSetMaxStep(mem, cm_frame_ ? air_max_step : ground_max_step), "CVodeSetMaxStep");
   // Only this phase's guards, each with the direction that a root just handled cannot repeat:
@@ -196,9 +196,9 @@ void CvodeSolver::restart(double t, State s) {
   dir[kPower] = -1;
   dir[kEnergy] = -1;
   sundials::check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
-  // SUNDIALS 6.4.1 keeps a reached stop time set; every segment sets its own: the end of the
-  // waveform's piece while the actuator runs (a breakpoint, where x_a'' and maybe x_a' jump), else
-  // the time limit.
+  // SUNDIALS 6.4.1 keeps a reached stop time set; every segment sets its own: while the actuator
+  // runs, the waveform's next stop (a breakpoint where x_a'' or x_a' jumps, or T), else the time
+  // limit.
   sundials::check(CVodeSetStopTime(mem, phase_.running ? piece_end() : t_limit_), "CVodeSetStopTime");
   segment_start_ = t;
 }
@@ -321,10 +321,11 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
     }
     // The stop time (SUNDIALS 6.4.1 reports CV_SUCCESS rather than CV_TSTOP_RETURN when tout == tstop).
     if (phase_.running && t < M.T) {
-      // A breakpoint of the waveform: the next piece, after the impulse of x_a''s jump (none
-      // in the centre-of-mass frame, where the robot's momentum is unchanged).
-      piece_ = stops_[stop_++];
-      const double jump = M.wave->velocity_jump(piece_);
+      // A stop of the waveform: the next piece, after the impulse of the jump of x_a' (none in the
+      // centre-of-mass frame, where the robot's momentum is unchanged).
+      const Waveform::Stop& next = stops_[stop_++];
+      piece_ = next.piece;
+      const double jump = next.velocity_jump;
       const State after{s.x, s.v - M.ma_m * jump};
       if (jump != 0.0) rec.impulse(t, s, after, phase_, piece_);
       // The motion goes on across the breakpoint: the next piece starts from the last step size

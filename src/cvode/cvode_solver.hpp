@@ -38,7 +38,7 @@ class CvodeSolver {
   double locate_crossing(double t_root, bool upward);
   // The end of the current run of the waveform's pieces, the next breakpoint where x_a' or x_a''
   // jumps (T for the sine) [s].
-  double piece_end() const { return model_->wave ? model_->wave->piece_start(stops_[stop_]) : model_->T; }
+  double piece_end() const { return model_->wave ? model_->wave->piece_start(stops_[stop_].piece) : model_->T; }
   void harvest_stats(SolverStats& stats);
 
   SolverOptions options_;
@@ -57,8 +57,8 @@ class CvodeSolver {
   double t_limit_ = 0.0;
   double segment_start_ = 0.0;
   int piece_ = 0;  // the first of the waveform's pieces the integration is in (0 for the sine)
-  std::vector<int> stops_;  // Waveform::stops() of the case's waveform
-  std::size_t stop_ = 0;    // the next of them: the integration is in pieces piece_ .. stops_[stop_] - 1
+  std::vector<Waveform::Stop> stops_;  // Waveform::stops() of the case's waveform
+  std::size_t stop_ = 0;  // the next of them: the integration is in pieces piece_ .. stops_[stop_].piece - 1
   std::string error_;
   // CVODE calls rhs and roots at one time several times over (the fixed-point iterations, the
   // root check after a step), and one sine and cosine of the forcing angle serve them all.

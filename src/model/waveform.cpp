@@ -73,47 +73,47 @@ Derivatives Waveform::at(double t) const {
   return at(t, piece_at(t));
 }
 
-double Waveform::scale(int order) const {
-  // The largest |x_a'| (order 1) or |x_a''| (order 2) at the ends of the pieces: the scale
-  // against which a jump is round-off.
-  double scale = 0.0;
+Waveform::RoundOff Waveform::round_off() const {
+  // 1e-9 of the largest |x_a'| and |x_a''| at the ends of the pieces (the scales against which a
+  // jump is round-off), plus a floor for waveforms at rest there.
+  double v = 0.0, a = 0.0;
   for (int i = 0; i < pieces(); ++i) {
-    const Derivatives a = at(piece_start(i), i), b = at(piece_start(i + 1), i);
-    scale = std::max({scale, std::fabs(order == 1 ? a.v : a.a), std::fabs(order == 1 ? b.v : b.a)});
+    const Derivatives l = at(piece_start(i), i), r = at(piece_start(i + 1), i);
+    v = std::max({v, std::fabs(l.v), std::fabs(r.v)});
+    a = std::max({a, std::fabs(l.a), std::fabs(r.a)});
   }
-  return scale;
+  return RoundOff{1e-9 * v + 1e-15, 1e-9 * a + 1e-12};
+}
+
+Derivatives Waveform::jumps(int i, RoundOff threshold) const {
+  const double t = piece_start(i);
+  const Derivatives l = at(t, i - 1), r = at(t, i);
+  const double v = r.v - l.v, a = r.a - l.a;
+  return Derivatives{0.0, std::fabs(v) <= threshold.v ? 0.0 : v, std::fabs(a) <= threshold.a ? 0.0 : a, 0.0};
 }
 
 double Waveform::velocity_jump(int i) const {
   if (i <= 0 || i >= pieces()) return 0.0;
-  const double t = piece_start(i), jump = at(t, i).v - at(t, i - 1).v;
-  return std::fabs(jump) <= 1e-9 * scale(1) + 1e-15 ? 0.0 : jump;
+  return jumps(i, round_off()).v;
 }
 
-double Waveform::acceleration_jump(int i) const {
-  if (i <= 0 || i >= pieces()) return 0.0;
-  const double t = piece_start(i), jump = at(t, i).a - at(t, i - 1).a;
-  return std::fabs(jump) <= 1e-9 * scale(2) + 1e-12 ? 0.0 : jump;
-}
-
-std::vector<int> Waveform::stops() const {
-  std::vector<int> out;
+std::vector<Waveform::Stop> Waveform::stops() const {
+  std::vector<Stop> out;
   if (pieces() > 1) {
-    const double tv = 1e-9 * scale(1) + 1e-15, ta = 1e-9 * scale(2) + 1e-12;
+    const RoundOff threshold = round_off();  // once: it reads every piece
     for (int i = 1; i < pieces(); ++i) {
-      const double t = piece_start(i);
-      const Derivatives l = at(t, i - 1), r = at(t, i);
-      if (std::fabs(r.v - l.v) > tv || std::fabs(r.a - l.a) > ta) out.push_back(i);
+      const Derivatives j = jumps(i, threshold);
+      if (j.v != 0.0 || j.a != 0.0) out.push_back(Stop{i, j.v});
     }
   }
-  out.push_back(pieces());
+  out.push_back(Stop{pieces(), 0.0});
   return out;
 }
 
 int Waveform::n_impulses() const {
-  const double threshold = 1e-9 * scale(1) + 1e-15;
-  int n = (std::fabs(at(0.0, 0).v) > threshold) + (std::fabs(at(duration(), pieces() - 1).v) > threshold);
-  for (int i = 1; i < pieces(); ++i) n += velocity_jump(i) != 0.0;
+  const RoundOff threshold = round_off();
+  int n = (std::fabs(at(0.0, 0).v) > threshold.v) + (std::fabs(at(duration(), pieces() - 1).v) > threshold.v);
+  for (int i = 1; i < pieces(); ++i) n += jumps(i, threshold).v != 0.0;
   return n;
 }
 
