@@ -116,9 +116,12 @@ class _Progress:
             self.bar.close()
 
 
-def _frame(columns: dict, multi_robot: bool) -> pd.DataFrame:
-    """The DataFrame of one sweep call: input columns, then RESULT_COLUMNS."""
-    data = {name: columns[name] for name in ("frequency", "phase", "amplitude", "cycles")}
+_GRID_INPUTS = ("frequency", "phase", "amplitude", "cycles")
+
+
+def _frame(columns: dict, multi_robot: bool, inputs: tuple = _GRID_INPUTS) -> pd.DataFrame:
+    """The DataFrame of one sweep call: the `inputs` columns, robot for several, then RESULT_COLUMNS."""
+    data = {name: columns[name] for name in inputs}
     if multi_robot:
         data["robot"] = columns["robot"]
     for name in RESULT_COLUMNS:
@@ -204,17 +207,7 @@ def _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol) -> p
                                progress=bar.callback())
     finally:
         bar.close()
-    data = {"waveform": columns["waveform"]}
-    if robots is not None and len(robots) > 1:
-        data["robot"] = columns["robot"]
-    for name in RESULT_COLUMNS:
-        data[name] = columns[name]
-    data["mode"] = pd.Categorical.from_codes(columns["mode"], dtype=_MODE_DTYPE)
-    data["status"] = pd.Categorical.from_codes(columns["status"], dtype=_STATUS_DTYPE)
-    frame = pd.DataFrame(data, index=pd.RangeIndex(0, len(columns["h_max"]), name="case"), copy=False)
-    frame.attrs["messages"] = dict(columns["messages"])
-    frame.attrs["cancelled"] = bool(columns["cancelled"])
-    return frame
+    return _frame(columns, robots is not None and len(robots) > 1, inputs=("waveform",))
 
 
 def sweep_chunks(

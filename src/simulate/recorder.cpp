@@ -62,10 +62,11 @@ void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State
   if (sampling_) event_rows(t, before, pb, after, pa);
 }
 
-void Recorder::event_rows(double t, State before, Phase pb, State after, Phase pa) {
+void Recorder::event_rows(double t, State before, Phase pb, State after, Phase pa, int piece_before,
+                          int piece_after) {
   const long saved = next_sample_;  // event rows do not consume the uniform sample grid
-  sample(t, before, pb);
-  sample(t, after, pa);
+  sample(t, before, pb, piece_before);
+  sample(t, after, pa, piece_after);
   next_sample_ = saved;
   // A sample due exactly at the event time would duplicate its rows.
   if (next_sample_time() <= t) ++next_sample_;
@@ -92,13 +93,7 @@ void Recorder::impulse(double t, State before, State after, Phase p, int piece) 
   const Derivatives left = model_.wave->at(t, piece - 1), right = model_.wave->at(t, piece);
   out_.peak_power_lab = std::fmax(out_.peak_power_lab, std::fmax(model_.p_def_of(before.x, before.v, p, left),
                                                                  model_.p_def_of(after.x, after.v, p, right)));
-  if (sampling_) {
-    const long saved = next_sample_;
-    sample(t, before, p, piece - 1);
-    sample(t, after, p, piece);
-    next_sample_ = saved;
-    if (next_sample_time() <= t) ++next_sample_;
-  }
+  if (sampling_) event_rows(t, before, p, after, p, piece - 1, piece);
 }
 
 void Recorder::start(State before, State after, Phase p) {

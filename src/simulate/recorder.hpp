@@ -67,8 +67,10 @@ class Recorder {
   // spills cost about as much as the work.
   [[gnu::always_inline]] inline void add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa);
   [[gnu::always_inline]] inline void power_candidate(double t, State s, Phase p);
-  // The two trajectory rows of an event (out of line: they are only written when sampling).
-  void event_rows(double t, State before, Phase pb, State after, Phase pa);
+  // The two trajectory rows of an event (out of line: they are only written when sampling); a
+  // general waveform's x_a on the given pieces (negative: the piece holding t).
+  void event_rows(double t, State before, Phase pb, State after, Phase pa, int piece_before = -1,
+                  int piece_after = -1);
   void sample_wave(double t, State s, Phase p, int piece);
   void open_flight(double t, State s);
   void summarise();
