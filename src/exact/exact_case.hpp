@@ -59,7 +59,9 @@ class Case {
   /// Closed-form evaluations so far (the exact method's counterpart of integrator steps).
   long evaluations() const { return evals_; }
 
- private:
+ protected:
+  // Protected, not private: the other waveform families' cases (exact_wave_case.hpp) reuse the
+  // free ground segment after the stop, the polishing and the bookkeeping.
   Outcome ground_running(double t0, State s0);
   [[gnu::cold, gnu::noinline]] Outcome ground_nonfinite(const Point& p, double D_taylor, double B);
   Outcome air_running(double t0, State s0);
