@@ -41,6 +41,9 @@ add_library(liftoff_core
   src/exact/exact_power.cpp
   src/exact/exact_segments.cpp
   src/exact/exact_solver.cpp
+  src/exact/exact_wave.cpp
+  src/exact/exact_wave_harmonics.cpp
+  src/exact/exact_wave_ppoly.cpp
   src/simulate/recorder.cpp
   src/simulate/result.cpp
   src/simulate/simulate.cpp

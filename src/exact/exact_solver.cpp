@@ -9,6 +9,7 @@
 #include "exact/exact_case.hpp"
 #include "exact/exact_segments.hpp"
 #include "exact/exact_steps.hpp"
+#include "exact/exact_wave.hpp"
 #include "simulate/recorder.hpp"
 
 #ifdef LIFTOFF_EXACT_COUNT
@@ -526,6 +527,7 @@ void Case::run() {
 namespace liftoff::detail {
 
 void ExactSolver::run(const Model& model, JumpResult& out) const {
+  if (model.wave) return exact::run_wave(model, options_, out);  // another family: its Form
   exact::Case c(model, options_, out);
   c.run();
   c.power_search();

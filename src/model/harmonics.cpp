@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "exact/exact_math.hpp"
 #include "liftoff/error.hpp"
 #include "model/check.hpp"
 
@@ -21,8 +22,9 @@ void Harmonics::validate() const {
                           std::to_string(K));
   double speed = 0.0;  // sum |A_k| (k w)^3, the largest |x_a'''|: it must be a usable number
   for (std::size_t k = 0; k < K; ++k) {
-    require_finite(("amplitudes[" + std::to_string(k) + "]").c_str(), amplitudes[k]);
-    require_finite(("phases[" + std::to_string(k) + "]").c_str(), phases[k]);
+    // The names are built only for a value that fails.
+    if (!std::isfinite(amplitudes[k])) require_finite(("amplitudes[" + std::to_string(k) + "]").c_str(), amplitudes[k]);
+    if (!std::isfinite(phases[k])) require_finite(("phases[" + std::to_string(k) + "]").c_str(), phases[k]);
     const double kw = 2.0 * M_PI * double(k + 1) * frequency;
     speed += std::fabs(amplitudes[k]) * kw * kw * kw;
   }
@@ -33,11 +35,13 @@ void Harmonics::validate() const {
 
 Derivatives Harmonics::at(double t, int) const {
   // Term by term: each angle from t directly (no recurrence between the harmonics' sines, whose
-  // rounding would grow with k).
+  // rounding would grow with k), by the exact solver's inline e^{i x} (within an ulp of the
+  // library's sin and cos, at a third of their cost).
   Derivatives d{offset, 0.0, 0.0, 0.0};
   for (std::size_t k = 0; k < amplitudes.size(); ++k) {
     const double kw = 2.0 * M_PI * double(k + 1) * frequency, angle = kw * t + phases[k];
-    const double s = std::sin(angle), c = std::cos(angle), A = amplitudes[k];
+    const detail::exact::Cx e = detail::exact::expi(angle);
+    const double s = e.im, c = e.re, A = amplitudes[k];
     d.x += A * s;
     d.v += A * kw * c;
     d.a -= A * kw * kw * s;

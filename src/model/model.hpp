@@ -182,7 +182,8 @@ struct Model {
     }
     return std::fmax(best, 0.0);
   }
-  /// peak_p_def_com for a general waveform (model.cpp): sampled and polished on each piece.
+  /// peak_p_def_com for a general waveform: a branch and bound on the waveform's closed forms
+  /// (exact_wave_power.hpp), to round-off.
   double peak_p_def_com_wave() const;
   /// Mechanical energy on the ground, E = m v^2/2 + k x^2/2 + m g x [J]; E <= 0 cannot reach x = 0.
   double energy(double x, double v) const { return 0.5 * m * v * v + 0.5 * k * x * x + m * g * x; }

@@ -23,7 +23,10 @@ void PiecewisePolynomial::validate() const {
   using namespace detail;
   const std::size_t nb = breakpoints.size();
   if (nb < 2) fail_parameter("len(breakpoints)", double(nb), "must be at least 2 (one piece)");
-  for (std::size_t i = 0; i < nb; ++i) require_finite(indexed("breakpoints", i).c_str(), breakpoints[i]);
+  // The names are built only for a value that fails (a string per value would cost more than the
+  // simulation of a 16-piece spline).
+  for (std::size_t i = 0; i < nb; ++i)
+    if (!std::isfinite(breakpoints[i])) require_finite(indexed("breakpoints", i).c_str(), breakpoints[i]);
   if (breakpoints[0] != 0.0) fail_parameter("breakpoints[0]", breakpoints[0], "must be 0 (the actuator starts at t = 0)");
   for (std::size_t i = 1; i < nb; ++i) {
     if (breakpoints[i] == breakpoints[i - 1])
@@ -43,7 +46,8 @@ void PiecewisePolynomial::validate() const {
       throw InvalidArgument("len(coefficients[" + std::to_string(j) + "]) = " + std::to_string(coefficients[j].size()) +
                             ": must equal the number of pieces, len(breakpoints) - 1 = " + std::to_string(n));
     for (std::size_t i = 0; i < n; ++i)
-      require_finite(("coefficients[" + std::to_string(j) + "][" + std::to_string(i) + "]").c_str(), coefficients[j][i]);
+      if (!std::isfinite(coefficients[j][i]))
+        require_finite(("coefficients[" + std::to_string(j) + "][" + std::to_string(i) + "]").c_str(), coefficients[j][i]);
   }
   // x_a must be continuous (a jump of position needs infinite speed). The test allows the
   // round-off of a fitted spline: 1e-9 of the largest |x_a| at the breakpoints, plus 1e-15 m.

@@ -93,6 +93,15 @@ void Recorder::impulse(double t, State before, State after, Phase p, int piece) 
   const Derivatives left = model_.wave->at(t, piece - 1), right = model_.wave->at(t, piece);
   out_.peak_power_lab = std::fmax(out_.peak_power_lab, std::fmax(model_.p_def_of(before.x, before.v, p, left),
                                                                  model_.p_def_of(after.x, after.v, p, right)));
+  // In the air x may peak at the impulse itself, where v jumps from positive to negative with no
+  // zero between: the flight's highest point so far may be this instant (as at the actuator's stop).
+  if (!p.ground && !out_.flights.empty()) {
+    Flight& f = out_.flights.back();
+    if (after.x > f.apex) {
+      f.apex = after.x;
+      f.t_apex = t;
+    }
+  }
   if (sampling_) event_rows(t, before, p, after, p, piece - 1, piece);
 }
 

@@ -42,14 +42,9 @@ struct Simulator::Impl {
     if (!(rows < 1e8))
       detail::fail_parameter("sample_interval", options.sample_interval, "gives more than 1e8 trajectory rows for this case");
   }
-  // The method for a case: auto takes the closed forms wherever the model has them (the sine).
-  Method resolve(bool closed_forms) const {
-    if (options.method == Method::exact && !closed_forms)
-      throw InvalidArgument("method = exact: the exact method's closed forms cover the sine family only so far; "
-                            "use method = auto or cvode for this waveform");
-    if (options.method != Method::automatic) return options.method;
-    return closed_forms ? Method::exact : Method::cvode;
-  }
+  // The method for a case: auto takes the closed forms, which every waveform family has on rigid
+  // ground, the only ground so far (the sine in exact_solver.cpp, the others in exact_wave.cpp).
+  Method resolve() const { return options.method == Method::automatic ? Method::exact : options.method; }
   void run(const detail::Model& model, Method method, JumpResult& out) {
     check_trajectory(model);
     if (method == Method::exact) {
@@ -80,14 +75,14 @@ void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpRe
   robot.validate();
   actuation.validate();
   const detail::Model model(robot, actuation);
-  impl_->run(model, impl_->resolve(true), out);
+  impl_->run(model, impl_->resolve(), out);
 }
 
 void Simulator::run(const RobotParams& robot, const Waveform& waveform, JumpResult& out) {
   robot.validate();
   waveform.validate();
   const detail::Model model(robot, waveform);
-  impl_->run(model, impl_->resolve(waveform.sine() != nullptr), out);
+  impl_->run(model, impl_->resolve(), out);
 }
 
 JumpResult Simulator::run(const RobotParams& robot, const Waveform& waveform) {
