@@ -80,6 +80,8 @@ struct Trajectory {
   std::vector<double> p_def;    ///< deformation power P_def = mu x_a' x_a'' (centre-of-mass frame) [W]
   std::vector<double> p_def_lab;  ///< P_def with lab-frame velocities, m_p x'' x' + m_a x_A'' x_A' [W]
   std::vector<double> p_ext;    ///< power of the external forces F_ext v_cm [W]
+  std::vector<double> f_motor;  ///< motor force on the actuator mass F_m = m_a (x'' + x_a'' + g) [N]
+  std::vector<double> p_motor;  ///< motor power P_m = F_m x_a' [W]
   std::vector<std::uint8_t> on_ground;  ///< 1 on the ground, 0 airborne
 
   /// Number of rows.
@@ -94,6 +96,7 @@ struct SolverStats {
   long rhs_evals = 0;  ///< right-hand-side evaluations
   long root_evals = 0; ///< root-function evaluations
   long restarts = 0;   ///< integrator (re)initialisations
+  long motor_evals = 0; ///< the motor meter's evaluations of F_m and P_m (quadrature nodes and polishing)
 };
 
 /// Everything one case produces (MODEL.md, "Results of one case").
@@ -110,6 +113,12 @@ struct JumpResult {
   double peak_power = 0.0;       ///< max of P_def = mu x_a' x_a'' (centre-of-mass frame) over 0 < t < T, impulses left out, 0 if never positive [W]
   double peak_power_lab = 0.0;   ///< the same for P_def with lab-frame velocities, x_p = x, x_A = x + x_a [W]
   double work = 0.0;             ///< work of spring, damper and gravity on the centre of mass over [0, T] [J]
+  double peak_force = 0.0;       ///< sup of |F_m| over (0, T), one-sided limits at events included, impulses left out [N]
+  double peak_motor_power = 0.0; ///< sup of P_m = F_m x_a' over (0, T) [W]
+  double motor_work = 0.0;       ///< integral of P_m over (0, T) plus every impulse's work mu (u+^2 - u-^2) / 2 [J]
+  double positive_work = 0.0;    ///< integral of max(P_m, 0) plus every positive impulse work: what the motor supplies [J]
+  double efficiency = 0.0;       ///< m g h_max / positive_work (0 without lift-off) [-]
+  int n_impulses = 0;            ///< number of jumps of x_a' (start, stop, breakpoints)
   double t_end = nan;            ///< time the case ended [s]
   Status status = Status::ok;    ///< ok, or why the case did not finish
   std::string message;           ///< solver message when status is solver_failure; else empty

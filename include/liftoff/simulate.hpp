@@ -29,6 +29,7 @@ struct SolverOptions {
   bool trajectory = false;                               ///< record the sampled trajectory (uniform samples up to T + time_after_stop, event rows always)
   double sample_interval = 1e-4;                         ///< trajectory sampling interval [s]
   std::optional<State> initial_state;                    ///< overrides the rest state x = -m g/k, v = 0 at t = 0-
+  bool motor = true;                                     ///< compute the motor's peaks and work (peak_force ... efficiency; NaN when off)
 
   /// Throws InvalidArgument naming the first bad field and its value.
   void validate() const;

@@ -211,7 +211,8 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
   piece_ = 0;
   stop_ = 0;
   if (model.wave) stops_ = model.wave->stops();
-  Recorder rec(model, options_, out);
+  // The motor's quadrature to CVODE's own tolerance (its interpolant is no better).
+  Recorder rec(model, options_, out, options_.rtol);
   const Model& M = model;
   t_limit_ = M.T + options_.time_after_stop;
 
@@ -259,6 +260,25 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
   };
 
   double t = 0.0;
+  // Each call takes one step (CV_ONE_STEP), so that the motor's quadrature and the trajectory's
+  // samples read that step's interpolant: every return covers [t_done, t] within one step. The
+  // steps, roots and states are those of CV_NORMAL with tout = tstop (its tout is used only by
+  // the first call after a restart, for the initial step's estimate, and is passed the same).
+  double t_done = 0.0;  // the motor and the samples are complete up to here
+  const auto last_piece = [&] { return M.wave ? stops_[stop_].piece - 1 : 0; };
+  const auto account = [&](double te) {
+    // The meter reads the state on the ground only, where the integrated state is the rod's own.
+    if (phase_.running && te > t_done)
+      rec.motor_span(t_done, te, phase_.ground, piece_, last_piece(), [&](double ts) {
+        sundials::check(CVodeGetDky(mem_.get(), ts, 0, dky_.get()), "CVodeGetDky");
+        const sunrealtype* y = N_VGetArrayPointer(dky_.get());
+        return State{y[0], y[1]};
+      });
+    // The rows due before te (one at te itself is an event's, or written below at a step's end).
+    for (double ts = rec.next_sample_time(); rec.sampling() && ts < te; ts = rec.next_sample_time())
+      rec.sample(ts, interpolate(ts), phase_);
+    t_done = te;
+  };
   while (!done) {
     if (rec.events() > options_.max_events) {
       finish(Status::event_limit, t, "more than max_events = " + std::to_string(options_.max_events) + " events");
@@ -274,7 +294,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
     CVodeSetMaxNumSteps(mem_.get(), left);
     const double tstop = phase_.running ? piece_end() : t_limit_;
     const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
-    const int flag = CVode(mem_.get(), tout, y_.get(), &t, CV_NORMAL);
+    const int flag = CVode(mem_.get(), tout, y_.get(), &t, CV_ONE_STEP);
     if (flag < 0) {
       if (flag == CV_TOO_MUCH_WORK) {
         finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
@@ -286,11 +306,17 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       }
       break;
     }
-    const State s = current(t);
     if (flag == CV_ROOT_RETURN) {
       const long restarts = out.stats.restarts;
       int info[kRoots] = {0, 0, 0, 0};
       CVodeGetRootInfo(mem_.get(), info);
+      const State s = current(t);
+      // A v root past a crossing of x = 0 (a hop or a dip that started and ended inside the last
+      // step, which CVODE saw no sign change of x for) ends this phase at that crossing.
+      const bool inside = info[kContact] == 0 && info[kEnergy] == 0 && info[kVelocity] != 0 &&
+                          (phase_.ground ? s.x > 0.0 : info[kVelocity] > 0 && s.x < 0.0);
+      const double tc = inside ? locate_crossing(t, phase_.ground) : t;
+      account(tc);
       if (info[kPower] != 0) rec.power_max(t, s, phase_);
       if (info[kEnergy] != 0) {
         rec.closing_event(EventKind::energy_exhausted, t, s, phase_);
@@ -299,23 +325,22 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
         if (phase_.ground) lift_off(t, s);
         else touch_down(t, s);
       } else if (info[kVelocity] != 0) {
-        if (phase_.ground) {
-          if (s.x > 0.0) {
-            const double tc = locate_crossing(t, true);
-            lift_off(tc, interpolate(tc));
-          }
-        } else if (info[kVelocity] < 0) {
-          rec.apex(t, s, phase_);
-        } else if (s.x < 0.0) {
-          const double tc = locate_crossing(t, false);
+        if (inside && phase_.ground) {
+          lift_off(tc, interpolate(tc));
+        } else if (inside) {
           touch_down(tc, interpolate(tc));
+        } else if (!phase_.ground && info[kVelocity] < 0) {
+          rec.apex(t, s, phase_);
         }
       }
-      // A root exactly at tout that needed no restart (a P_def maximum, an apex) is reported
-      // again by every later call to the same tout: go on as if tout was reached, or it loops.
-      if (done || out.stats.restarts != restarts || t < tout) continue;
+      // A root exactly at the stop time that needed no restart (a P_def maximum, an apex): the
+      // stop follows at once.
+      if (done || out.stats.restarts != restarts || t < tstop) continue;
+    } else {
+      account(t);
     }
-    if (t < tstop) {  // a trajectory sample time (unless an event at t already took its row)
+    const State s = current(t);
+    if (t < tstop) {  // a step's end (with its sample row, if one falls due exactly there)
       if (rec.next_sample_time() <= t) rec.sample(t, s, phase_);
       continue;
     }

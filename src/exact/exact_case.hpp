@@ -47,7 +47,8 @@ struct AirTrack {
 class Case {
  public:
   Case(const Model& M, const SolverOptions& o, JumpResult& out)
-      : M_(M), o_(o), out_(out), rec_(M, o, out), C_(M), t_limit_(M.T + o.time_after_stop),
+      : M_(M), o_(o), out_(out), rec_(M, o, out, 1e-17),  // the motor's quadrature to round-off
+        C_(M), t_limit_(M.T + o.time_after_stop),
         // A quarter of the faster period: about the reach of the degree-5 Taylor models (and
         // Gronwall's bounds, where used, grow with the horizon). 0.2 and 0.35 were slower.
         h_cap_(0.25 * kTwoPi / fmax_(M.w, std::sqrt(M.k_m))) {}

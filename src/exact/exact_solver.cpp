@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 #include <tuple>
+#include <utility>
 
 #include "exact/exact_case.hpp"
 #include "exact/exact_segments.hpp"
@@ -468,6 +469,17 @@ void Case::run() {
     // stepping loops, whose inlining it would upset).
     if (!finite(s.x, "x") || !finite(s.v, "v")) return nonfinite(t);
     const Outcome o = !phase.running ? ground_stopped(t, s) : phase.ground ? ground_running(t, s) : air_running(t, s);
+    // The motor over the running segment just ended, along its closed form (none in the air,
+    // where F_m = mu x_a'' is the actuator's alone).
+    if (phase.running && phase.ground) {
+      const GroundSegment& seg = segs_.back();
+      rec_.motor_span(t, o.t, true, 0, 0, [&](double ts) {
+        const Point q = seg.at(ts);  // with the forcing angle's sine and cosine
+        return std::pair{q.state(), M.sine_at(q.s, q.c)};
+      });
+    } else if (phase.running) {
+      rec_.motor_span(t, o.t, false, 0, 0, [](double) { return State{}; });
+    }
     t = o.t;
     s = o.s;
     switch (o.end) {

@@ -69,6 +69,17 @@ struct Model {
     if (wave) return wave_at(t, running).a;
     return running ? -A * w * w * std::sin(w * t + phi) : 0.0;
   }
+  /// The sine's x_a and derivatives given the sine and cosine of its forcing angle.
+  Derivatives sine_at(double sin_th, double cos_th) const {
+    return Derivatives{A * sin_th, A * w * cos_th, -A * w * w * sin_th, -A * w * w * w * cos_th};
+  }
+  /// The sine's jumps of x_a' (at the start and the stop), above Waveform::n_impulses's
+  /// round-off threshold, from the angles the model already has.
+  int sine_impulses() const {
+    const double v0 = std::fabs(A * w * cos_start), v1 = std::fabs(A * w * cos_stop);
+    const double threshold = 1e-9 * std::fmax(v0, v1) + 1e-15;
+    return (v0 > threshold) + (v1 > threshold);
+  }
   /// x_a'(0+), the velocity the actuator jumps to at the start [m/s].
   double xa_dot_start() const { return wave ? wave->at(0.0, 0).v : A * w * cos_start; }
   /// x_a'(T-), the velocity the actuator jumps from at the stop [m/s].

@@ -5,8 +5,9 @@
 
 namespace liftoff::detail {
 
-Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult& out)
-    : model_(model), out_(out), sampling_(options.trajectory), dt_(options.sample_interval),
+Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult& out, double motor_tol)
+    : model_(model), out_(out), motor_(model, motor_tol), motor_on_(options.motor),
+      sampling_(options.trajectory), dt_(options.sample_interval),
       sample_end_(model.T + options.time_after_stop) {
   out_.clear();
 }
@@ -24,8 +25,17 @@ void Recorder::sample(double t, State s, Phase p, int piece) {
   tr.p_def.push_back(model_.p_def_com(t, p.running));
   tr.p_def_lab.push_back(model_.p_def(t, s.x, s.v, p));
   tr.p_ext.push_back(model_.p_ext(t, s.x, s.v, p));
+  const Derivatives d{0.0, xa_dot, model_.xa_ddot(t, p.running), 0.0};
+  const double f = motor_force(s, p, d);
+  tr.f_motor.push_back(f);
+  tr.p_motor.push_back(f * xa_dot);
   tr.on_ground.push_back(p.ground ? 1 : 0);
   ++next_sample_;
+}
+
+double Recorder::motor_force(State s, Phase p, const Derivatives& d) const {
+  const double xa2 = p.running ? d.a : 0.0;
+  return model_.m_a * (model_.accel_of(s.x, s.v, p, xa2) + xa2 + model_.g);
 }
 
 void Recorder::sample_wave(double t, State s, Phase p, int piece) {
@@ -43,6 +53,9 @@ void Recorder::sample_wave(double t, State s, Phase p, int piece) {
   tr.p_def.push_back(M.m_a * M.m_p / M.m * d.v * d.a);
   tr.p_def_lab.push_back(M.p_def_of(s.x, s.v, p, d));
   tr.p_ext.push_back(M.f_ext(s.x, s.v, p.ground) * (s.v + M.ma_m * d.v));
+  const double f = motor_force(s, p, d);
+  tr.f_motor.push_back(f);
+  tr.p_motor.push_back(f * d.v);
   tr.on_ground.push_back(p.ground ? 1 : 0);
   ++next_sample_;
 }
@@ -50,6 +63,7 @@ void Recorder::sample_wave(double t, State s, Phase p, int piece) {
 void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa) {
   // Written in place, field by field: an Event built on the stack and copied in would be read
   // back in wider pieces than it was written (a store-forwarding stall at every event).
+  motor_.event();
   Event& ev = out_.events.emplace_back();
   ev.kind = kind;
   ev.t = t;
@@ -91,6 +105,7 @@ void Recorder::impulse(double t, State before, State after, Phase p, int piece) 
   ev.after = after;
   // The one-sided limits of P_def: the piece that ends here before, the one that starts after.
   const Derivatives left = model_.wave->at(t, piece - 1), right = model_.wave->at(t, piece);
+  if (motor_on_) motor_.impulse(left.v, right.v);
   out_.peak_power_lab = std::fmax(out_.peak_power_lab, std::fmax(model_.p_def_of(before.x, before.v, p, left),
                                                                  model_.p_def_of(after.x, after.v, p, right)));
   if (sampling_) event_rows(t, before, p, after, p, piece - 1, piece);
@@ -100,6 +115,7 @@ void Recorder::start(State before, State after, Phase p) {
   if (!model_.wave) forcing_angle(0.0, model_.sin_start, model_.cos_start);
   const double vcm = after.v + model_.ma_m * model_.xa_dot_start();
   work_ = -0.5 * model_.m * vcm * vcm;
+  if (motor_on_) motor_.impulse(0.0, model_.xa_dot_start());
   add_event(EventKind::start, 0.0, before, Phase{p.ground, false}, after, p);
   if (!p.ground) open_flight(0.0, after);  // a start in the air counts as the first flight
 }
@@ -147,6 +163,7 @@ void Recorder::actuator_stop(State before, State after, bool ground) {
   const double T = model_.T;
   const double vcm = before.v + model_.ma_m * model_.xa_dot_stop();
   work_ += 0.5 * model_.m * vcm * vcm;
+  if (motor_on_) motor_.impulse(model_.xa_dot_stop(), 0.0);
   out_.work = work_;
   stopped_ = true;
   if (!model_.wave) forcing_angle(T, model_.sin_stop, model_.cos_stop);
@@ -197,6 +214,11 @@ void Recorder::finish(Status status, double t_end, std::string message) {
   out_.t_end = t_end;
   if (!stopped_) out_.work = JumpResult::nan;  // the actuator never finished its stroke
   summarise();
+  if (motor_on_) {
+    motor_.write(out_, stopped_);
+  } else {
+    out_.peak_force = out_.peak_motor_power = out_.motor_work = out_.positive_work = out_.efficiency = JumpResult::nan;
+  }
 }
 
 void Recorder::summarise() {

@@ -5,14 +5,16 @@
 #include "liftoff/result.hpp"
 #include "liftoff/simulate.hpp"
 #include "model/model.hpp"
+#include "simulate/motor.hpp"
 
 namespace liftoff::detail {
 
 /// Accumulates one case into a JumpResult; the solver reports what happened, in time order.
 class Recorder {
  public:
-  /// Clears `out` (keeping its capacity) and prepares to record one case.
-  Recorder(const Model& model, const SolverOptions& options, JumpResult& out);
+  /// Clears `out` (keeping its capacity) and prepares to record one case; `motor_tol` is the
+  /// motor quadrature's relative error per stretch (MotorMeter).
+  Recorder(const Model& model, const SolverOptions& options, JumpResult& out, double motor_tol);
 
   /// True when trajectory rows are recorded.
   bool sampling() const { return sampling_; }
@@ -29,6 +31,14 @@ class Recorder {
     if (!sampling_) return;
     const double last = t_end < sample_end_ ? t_end : sample_end_;
     for (double ts = next_sample_time(); ts <= last; ts = next_sample_time()) sample(ts, state_at(ts), p);
+  }
+
+  /// One smooth stretch [t0, t1] of the running phase with no event inside, on the waveform's
+  /// pieces [first, last], with the rod's State at any t there from state_at(t): its share of the
+  /// motor's peaks and work (nothing when SolverOptions::motor is off).
+  template <class StateAt>
+  void motor_span(double t0, double t1, bool ground, int first, int last, StateAt&& state_at) {
+    if (motor_on_) motor_.span(t0, t1, ground, first, last, state_at);
   }
 
   /// Gives the forcing angle's sine and cosine at t, for the events at t, when the solver already
@@ -75,8 +85,13 @@ class Recorder {
   void open_flight(double t, State s);
   void summarise();
 
+  // F_m = m_a (x'' + x_a'' + g) given x_a's derivatives (none once stopped), for the rows.
+  double motor_force(State s, Phase p, const Derivatives& d) const;
+
   const Model& model_;
   JumpResult& out_;
+  MotorMeter motor_;
+  bool motor_on_;
   bool sampling_;
   double dt_;
   double sample_end_;     // T + time_after_stop: no uniform samples after it

@@ -3,12 +3,12 @@
 namespace liftoff {
 
 void Trajectory::clear() {
-  for (auto* column : {&t, &x, &v, &x_a, &xa_dot, &xA_dot, &p_def, &p_def_lab, &p_ext}) column->clear();
+  for (auto* column : {&t, &x, &v, &x_a, &xa_dot, &xA_dot, &p_def, &p_def_lab, &p_ext, &f_motor, &p_motor}) column->clear();
   on_ground.clear();
 }
 
 void JumpResult::clear() {
-  // Field by field: assigning a fresh JumpResult would build and move eleven containers, about
+  // Field by field: assigning a fresh JumpResult would build and move thirteen containers, about
   // 1% of an exact case. The containers keep their capacity; test_core_paper checks that every
   // field is back to its default.
   static const JumpResult defaults_of_scalars{};  // the in-class initialisers, in one place
@@ -23,6 +23,12 @@ void JumpResult::clear() {
   peak_power = defaults_of_scalars.peak_power;
   peak_power_lab = defaults_of_scalars.peak_power_lab;
   work = defaults_of_scalars.work;
+  peak_force = defaults_of_scalars.peak_force;
+  peak_motor_power = defaults_of_scalars.peak_motor_power;
+  motor_work = defaults_of_scalars.motor_work;
+  positive_work = defaults_of_scalars.positive_work;
+  efficiency = defaults_of_scalars.efficiency;
+  n_impulses = defaults_of_scalars.n_impulses;
   t_end = defaults_of_scalars.t_end;
   status = defaults_of_scalars.status;
   stats = defaults_of_scalars.stats;

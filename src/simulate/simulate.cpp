@@ -50,7 +50,7 @@ struct Simulator::Impl {
     if (options.method != Method::automatic) return options.method;
     return closed_forms ? Method::exact : Method::cvode;
   }
-  void run(const detail::Model& model, Method method, JumpResult& out) {
+  void run(const detail::Model& model, Method method, int n_impulses, JumpResult& out) {
     check_trajectory(model);
     if (method == Method::exact) {
       exact->run(model, out);
@@ -59,6 +59,7 @@ struct Simulator::Impl {
       cvode->run(model, out);
     }
     out.method = method;
+    out.n_impulses = n_impulses;  // the waveform's own count, the same for either method
     out.peak_power = model.peak_p_def_com();  // the actuator's alone: the same for either method
   }
 };
@@ -80,14 +81,14 @@ void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpRe
   robot.validate();
   actuation.validate();
   const detail::Model model(robot, actuation);
-  impl_->run(model, impl_->resolve(true), out);
+  impl_->run(model, impl_->resolve(true), model.sine_impulses(), out);
 }
 
 void Simulator::run(const RobotParams& robot, const Waveform& waveform, JumpResult& out) {
   robot.validate();
   waveform.validate();
   const detail::Model model(robot, waveform);
-  impl_->run(model, impl_->resolve(waveform.sine() != nullptr), out);
+  impl_->run(model, impl_->resolve(waveform.sine() != nullptr), waveform.n_impulses(), out);
 }
 
 JumpResult Simulator::run(const RobotParams& robot, const Waveform& waveform) {

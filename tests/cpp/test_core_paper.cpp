@@ -141,6 +141,7 @@ TEST_CASE("JumpResult::clear restores every default and keeps the capacity", "[r
   JumpResult r;
   r.h_max = 1.0, r.n_flights = 2, r.mode = Mode::stutter, r.t_first_liftoff = 0.1, r.t_liftoff = 0.2;
   r.v_takeoff = 0.3, r.flight_time = 0.4, r.h_tof = 0.5, r.peak_power = 6.0, r.peak_power_lab = 6.5, r.work = 7.0, r.t_end = 0.8;
+  r.peak_force = 1.5, r.peak_motor_power = 2.5, r.motor_work = 3.5, r.positive_work = 4.5, r.efficiency = 0.25, r.n_impulses = 3;
   r.status = Status::step_limit, r.message = "a message longer than any short-string buffer";
   r.flights.resize(3), r.events.resize(9), r.trajectory.t.resize(5), r.trajectory.on_ground.resize(5);
   r.stats = SolverStats{1, 2, 3, 4};
@@ -159,6 +160,12 @@ TEST_CASE("JumpResult::clear restores every default and keeps the capacity", "[r
   CHECK(same(r.peak_power, d.peak_power));
   CHECK(same(r.peak_power_lab, d.peak_power_lab));
   CHECK(same(r.work, d.work));
+  CHECK(same(r.peak_force, d.peak_force));
+  CHECK(same(r.peak_motor_power, d.peak_motor_power));
+  CHECK(same(r.motor_work, d.motor_work));
+  CHECK(same(r.positive_work, d.positive_work));
+  CHECK(same(r.efficiency, d.efficiency));
+  CHECK(r.n_impulses == d.n_impulses);
   CHECK(same(r.t_end, d.t_end));
   CHECK(r.status == d.status);
   CHECK(r.message.empty());
