@@ -53,6 +53,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "exact/exact_case.hpp"
@@ -224,6 +225,16 @@ class WaveCase : public Case {
       rec_.sample(ts, at(s, ts, xa).state(), p, s.piece);
   }
 
+  // The motor over a sub-segment [seg.t0, t1] (smooth, with no event inside, on one piece), along
+  // its closed form with x_a's derivatives from the same evaluation (Recorder::motor_span).
+  void motor(const Seg& s, double t1) {
+    rec_.motor_span(s.t0, t1, s.ground, s.piece, s.piece, [&](double ts) {
+      double xa[kJet];
+      const WavePoint q = at(s, ts, xa);
+      return std::pair{q.state(), Derivatives{xa[0], xa[1], xa[2], xa[3]}};
+    });
+  }
+
   // The end of a piece before T: the next piece, after the impulse of a jump of x_a' there.
   State next_piece(double t, State s, Phase p) {
     ++piece_;
@@ -318,8 +329,12 @@ Outcome WaveCase<Form>::ground_running(double t0, State s0) {
       sample_rows(t_new, phase, seg);
       jet(seg, q, xa, j);
       add_node(q.t, j, si);
-      if (q.x > 0.0) return Outcome{End::liftoff, q.t, State{0.0, q.v}};
+      if (q.x > 0.0) {
+        motor(seg, q.t);
+        return Outcome{End::liftoff, q.t, State{0.0, q.v}};
+      }
       if (t_new == t_end) {
+        motor(seg, t_end);
         if (piece_ + 1 >= F_.pieces()) return Outcome{End::stop, M_.T, q.state()};
         s0 = next_piece(t_end, q.state(), phase);
         t0 = t_end;
@@ -417,6 +432,7 @@ Outcome WaveCase<Form>::air_running(double t0, State s0) {
         sample_rows(r.t, phase, seg);
         jet(seg, r, xa, j);
         add_node(r.t, j, si);
+        motor(seg, r.t);
         return Outcome{End::touchdown, r.t, State{0.0, r.v}};
       }
       sample_rows(t_new, phase, seg);
@@ -429,6 +445,7 @@ Outcome WaveCase<Form>::air_running(double t0, State s0) {
       }
       rising = up;
       if (t_new == t_end) {
+        motor(seg, t_end);
         if (piece_ + 1 >= F_.pieces()) return Outcome{End::stop, M_.T, q.state()};
         s0 = next_piece(t_end, q.state(), phase);
         t0 = t_end;

@@ -45,7 +45,7 @@ struct Simulator::Impl {
   // The method for a case: auto takes the closed forms, which every waveform family has on rigid
   // ground, the only ground so far (the sine in exact_solver.cpp, the others in exact_wave.cpp).
   Method resolve() const { return options.method == Method::automatic ? Method::exact : options.method; }
-  void run(const detail::Model& model, Method method, JumpResult& out) {
+  void run(const detail::Model& model, Method method, int n_impulses, JumpResult& out) {
     check_trajectory(model);
     if (method == Method::exact) {
       exact->run(model, out);
@@ -54,6 +54,7 @@ struct Simulator::Impl {
       cvode->run(model, out);
     }
     out.method = method;
+    out.n_impulses = n_impulses;  // the waveform's own count, the same for either method
     out.peak_power = model.peak_p_def_com();  // the actuator's alone: the same for either method
   }
 };
@@ -75,14 +76,14 @@ void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpRe
   robot.validate();
   actuation.validate();
   const detail::Model model(robot, actuation);
-  impl_->run(model, impl_->resolve(), out);
+  impl_->run(model, impl_->resolve(), model.sine_impulses(), out);
 }
 
 void Simulator::run(const RobotParams& robot, const Waveform& waveform, JumpResult& out) {
   robot.validate();
   waveform.validate();
   const detail::Model model(robot, waveform);
-  impl_->run(model, impl_->resolve(), out);
+  impl_->run(model, impl_->resolve(), waveform.n_impulses(), out);
 }
 
 JumpResult Simulator::run(const RobotParams& robot, const Waveform& waveform) {

@@ -140,7 +140,7 @@ TEST_CASE("taylor_step reports no crossing for a tangency that stays positive", 
   CHECK(steps < 10000);
 }
 
-TEST_CASE("taylor_step at an exact root heading across crosses at once; with nothing proven it stops",
+TEST_CASE("taylor_step at an exact root heading across crosses at once, and with nothing proven it stops",
           "[exact][steps]") {
   double c[kTaylor] = {0.0, -1.0, 0.5, 0.0, 0.0, 0.0};
   const Step across = taylor_step(0.25, c, 1.0, 1.0);
