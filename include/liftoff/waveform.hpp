@@ -87,9 +87,12 @@ class Waveform {
   struct RoundOff {
     double v, a;
   };
-  RoundOff round_off() const;
+  // Each piece's values at its two ends (waveform.cpp), which the thresholds and jumps read.
+  struct Ends;
+  Ends ends() const;
+  RoundOff round_off(const Ends& e) const;
   // The jumps of x_a' (v) and x_a'' (a) at the start of piece i > 0, each 0 below its threshold.
-  Derivatives jumps(int i, RoundOff threshold) const;
+  Derivatives jumps(const Ends& e, int i, RoundOff threshold) const;
   Family family_;
 };
 

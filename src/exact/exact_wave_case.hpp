@@ -21,20 +21,21 @@
 //   double ground_cap(int i), air_cap(int i);   the longest step on piece i, ground and air
 //   void ground_start(Seg&, int piece, double t0, double& uf0, double& vf0)
 //                                               the forced response u_f, u_f' at t0
-//   void ground_forced(const Seg&, double t, double tau, Cx el, double& uf, double& vf, double* xa)
+//   template <int N> void ground_forced(const Seg&, double t, double tau, Cx el, double& uf, double& vf, double* xa)
 //                                               u_f, u_f' at t = t0 + tau (el = e^{lambda tau} in the
-//                                               light and under-damped regimes), and x_a^(k)(t), k < kJet
+//                                               light and under-damped regimes), and x_a^(k)(t), k < N
 //   bool forced_bounds(const Seg&, double t0, double t1, double* F, double* FA)
 //                                               bounds on |u_f^(k)| and |(u_f + x_a)^(k)| over
 //                                               [t0, t1], k < kJet; false where there are none
 //                                               (a term near resonance: Gronwall's bounds then)
 //   void air_start(Seg&, int piece, double t0)
-//   void air_increments(const Seg&, double t, double tau, double& dx, double& dv, double* xa)
+//   template <int N> void air_increments(const Seg&, double t, double tau, double& dx, double& dv, double* xa)
 //                                               dx = x_a(t) - x_a(t0) - x_a'(t0) tau, dv = x_a'(t) -
-//                                               x_a'(t0), and x_a^(k)(t), k < kJet
+//                                               x_a'(t0), and x_a^(k)(t), k < N (N even, <= kJet)
 //   void xa_start(const Seg&, double* xa)       x_a^(k)(t0), k < kJet
-//   void xa_at(const Seg&, double t, double tau, double* xa)
-//                                               x_a^(k)(t), k < kJet, after air_start (peak_power)
+//   template <int N> void xa_at(const Seg&, double t, double tau, double* xa)
+//                                               x_a^(k)(t), k < N, after either start (peak_power,
+//                                               the motor in the air)
 //   double piece_start(int i), period()         for peak_power (exact_wave_power.hpp): P_def repeats
 //                                               with the period (infinite for none)
 //   void xa_bounds(const Seg&, double t0, double t1, double* B)
@@ -129,8 +130,9 @@ class WaveCase : public Case {
     return int(wsegs_.size()) - 1;
   }
 
-  // The closed form at t, with x_a^(k)(t), k < kJet.
-  WavePoint at(const Seg& s, double t, double xa[kJet]) const {
+  // The closed form at t, with x_a^(k)(t), k < N.
+  template <int N = kJet>
+  WavePoint at(const Seg& s, double t, double xa[]) const {
     LIFTOFF_COUNT_EVAL();
     const GroundConstants& C = C_;
     const double tau = t - s.t0;
@@ -139,13 +141,13 @@ class WaveCase : public Case {
       if (C.regime == Regime::light || C.regime == Regime::under) el = exp_(-C.sigma * tau) * expi(C.wd * tau);
       double EC = 0.0, ES = 0.0, uf, vf;  // (homogeneous sets both in every regime)
       C.homogeneous(tau, el, EC, ES);
-      F_.ground_forced(s.f, t, tau, el, uf, vf, xa);
+      F_.template ground_forced<N>(s.f, t, tau, el, uf, vf, xa);
       const double x = C.x_eq + (EC * s.a0 + ES * (s.b0 + C.sigma * s.a0)) + uf;
       const double v = (EC * s.b0 - ES * (C.sigma * s.b0 + C.w0sq * s.a0)) + vf;
       return WavePoint{t, x, v};
     }
     double dx, dv;
-    F_.air_increments(s.f, t, tau, dx, dv, xa);
+    F_.template air_increments<N>(s.f, t, tau, dx, dv, xa);
     const Model& M = M_;
     return WavePoint{t, s.x0 + s.v0 * tau - 0.5 * M.g * tau * tau - M.ma_m * dx, s.v0 - M.g * tau - M.ma_m * dv};
   }
@@ -220,20 +222,27 @@ class WaveCase : public Case {
   // Samples the trajectory rows due strictly before t_end along a segment.
   void sample_rows(double t_end, Phase p, const Seg& s) {
     if (!rec_.sampling()) return;
-    double xa[kJet];
+    double xa[2];
     for (double ts = rec_.next_sample_time(); ts < t_end; ts = rec_.next_sample_time())
-      rec_.sample(ts, at(s, ts, xa).state(), p, s.piece);
+      rec_.sample(ts, at<2>(s, ts, xa).state(), p, s.piece);
   }
 
   // The motor over a sub-segment [seg.t0, t1] (smooth, with no event inside, on one piece), along
   // its closed form with x_a's derivatives from the same evaluation (Recorder::motor_span).
+  // In the air F_m = mu x_a'' is the actuator's alone: x_a's derivatives without the rod's state.
   void motor(const Seg& s, double t1) {
     rec_.motor_span(s.t0, t1, s.ground, s.piece, s.piece, [&](double ts) {
-      double xa[kJet];
-      const WavePoint q = at(s, ts, xa);
-      return std::pair{q.state(), Derivatives{xa[0], xa[1], xa[2], xa[3]}};
+      double xa[4];
+      State q{};
+      if (s.ground) q = at<4>(s, ts, xa).state();
+      else F_.template xa_at<4>(s.f, ts, ts - s.t0, xa);
+      return std::pair{q, Derivatives{xa[0], xa[1], xa[2], xa[3]}};
     });
   }
+
+  // Gives the recorder x_a's derivatives at an event on the current piece (at its end, the left
+  // limit: the event ends the piece's stretch), so that it evaluates the waveform no more.
+  void actuator(double t, const double xa[kJet]) { rec_.actuator(t, Derivatives{xa[0], xa[1], xa[2], xa[3]}); }
 
   // The end of a piece before T: the next piece, after the impulse of a jump of x_a' there.
   State next_piece(double t, State s, Phase p) {
@@ -331,11 +340,15 @@ Outcome WaveCase<Form>::ground_running(double t0, State s0) {
       add_node(q.t, j, si);
       if (q.x > 0.0) {
         motor(seg, q.t);
+        actuator(q.t, xa);  // for the lift-off's rows and limits
         return Outcome{End::liftoff, q.t, State{0.0, q.v}};
       }
       if (t_new == t_end) {
         motor(seg, t_end);
-        if (piece_ + 1 >= F_.pieces()) return Outcome{End::stop, M_.T, q.state()};
+        if (piece_ + 1 >= F_.pieces()) {
+          actuator(M_.T, xa);
+          return Outcome{End::stop, M_.T, q.state()};
+        }
         s0 = next_piece(t_end, q.state(), phase);
         t0 = t_end;
         if (rec_.events() > o_.max_events) return Outcome{End::event_limit, t0, s0};
@@ -433,6 +446,7 @@ Outcome WaveCase<Form>::air_running(double t0, State s0) {
         jet(seg, r, xa, j);
         add_node(r.t, j, si);
         motor(seg, r.t);
+        actuator(r.t, xa);
         return Outcome{End::touchdown, r.t, State{0.0, r.v}};
       }
       sample_rows(t_new, phase, seg);
@@ -440,13 +454,17 @@ Outcome WaveCase<Form>::air_running(double t0, State s0) {
       add_node(q.t, j, si);
       const bool up = rising_at(q.v, j.d[2]);
       if (rising && !up) {
+        actuator(q.t, xa);
         rec_.apex(q.t, q.state(), phase);
         if (rec_.events() > o_.max_events) return Outcome{End::event_limit, q.t, q.state()};
       }
       rising = up;
       if (t_new == t_end) {
         motor(seg, t_end);
-        if (piece_ + 1 >= F_.pieces()) return Outcome{End::stop, M_.T, q.state()};
+        if (piece_ + 1 >= F_.pieces()) {
+          actuator(M_.T, xa);
+          return Outcome{End::stop, M_.T, q.state()};
+        }
         s0 = next_piece(t_end, q.state(), phase);
         t0 = t_end;
         if (rec_.events() > o_.max_events) return Outcome{End::event_limit, t0, s0};

@@ -112,12 +112,13 @@ class HarmonicsForm {
     }
   }
 
-  void ground_forced(const Seg& s, double, double tau, Cx el, double& uf, double& vf, double xa[kJet]) const {
+  template <int N>
+  void ground_forced(const Seg& s, double, double tau, Cx el, double& uf, double& vf, double xa[]) const {
     // e^{i k w tau} by powers of e^{i w tau}: k ulps at most for k <= 32.
     const Cx e1 = expi(kw_[0] * tau);
     Cx E{1.0, 0.0};
     uf = vf = 0.0;
-    XaSum sum;
+    XaSum<N> sum;
     for (int k = 0; k < K_; ++k) {
       E = E * e1;
       if (!dd_[k]) {
@@ -153,12 +154,13 @@ class HarmonicsForm {
     for (int k = 0; k < K_; ++k) s.e0[k] = expi(kw_[k] * t0 + phi_[k]);
   }
 
-  void air_increments(const Seg& s, double, double tau, double& dx, double& dv, double xa[kJet]) const {
+  template <int N>
+  void air_increments(const Seg& s, double, double tau, double& dx, double& dv, double xa[]) const {
     // Half angles by powers of e^{i w tau / 2}: 1 - cos = 2 sin^2, sin = 2 sin cos of the half.
     const Cx h1 = expi(0.5 * kw_[0] * tau);
     Cx H{1.0, 0.0};
     dx = dv = 0.0;
-    XaSum sum;
+    XaSum<N> sum;
     for (int k = 0; k < K_; ++k) {
       H = H * h1;
       const double sh = H.im, ch = H.re, a = kw_[k] * tau;
@@ -178,10 +180,11 @@ class HarmonicsForm {
   }
 
   // x_a^(k)(t), k < kJet, from the segment's start angles (the peak_power search's evaluation).
-  void xa_at(const Seg& s, double, double tau, double xa[kJet]) const {
+  template <int N>
+  void xa_at(const Seg& s, double, double tau, double xa[]) const {
     const Cx e1 = expi(kw_[0] * tau);
     Cx E{1.0, 0.0};
-    XaSum sum;
+    XaSum<N> sum;
     for (int k = 0; k < K_; ++k) {
       E = E * e1;
       sum.add(ap2_[k], s.e0[k] * E);
@@ -190,7 +193,7 @@ class HarmonicsForm {
   }
 
   void xa_start(const Seg& s, double xa[kJet]) const {
-    XaSum sum;
+    XaSum<kJet> sum;
     for (int k = 0; k < K_; ++k) sum.add(ap2_[k], s.e0[k]);
     sum.store(offset_, xa);
   }
@@ -200,20 +203,21 @@ class HarmonicsForm {
   }
 
  private:
-  // x_a^(n) = sum_k A_k (k w)^n sin(theta_k + n pi / 2), accumulated in four pairs (n, n + 1) held
+  // x_a^(n) = sum_k A_k (k w)^n sin(theta_k + n pi / 2), n < N, accumulated in pairs (n, n + 1) held
   // in registers, from e^{i theta_k}: (sin, cos) times (A (kw)^n, A (kw)^(n+1)), signs + + - - + + - -.
+  template <int N>
   struct XaSum {
-    V2 p[4] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+    static_assert(N % 2 == 0 && N <= kJet, "x_a^(0..N-1) in pairs");
+    V2 p[N / 2] = {};
     void add(const V2* a, Cx e) {
       const V2 sc = {e.im, e.re};
-      p[0] += a[0] * sc;
-      p[1] -= a[1] * sc;
-      p[2] += a[2] * sc;
-      p[3] -= a[3] * sc;
+      for (int i = 0; i < N / 2; ++i) {
+        if (i % 2 == 0) p[i] += a[i] * sc;
+        else p[i] -= a[i] * sc;
+      }
     }
-    void store(double offset, double xa[kJet]) const {
-      static_assert(kJet == 8, "XaSum holds x_a^(0..7)");
-      for (int i = 0; i < 4; ++i) {
+    void store(double offset, double xa[]) const {
+      for (int i = 0; i < N / 2; ++i) {
         xa[2 * i] = p[i][0];
         xa[2 * i + 1] = p[i][1];
       }

@@ -45,7 +45,7 @@ double wave_peak_p_def_com(const Model& M) {
   long budget = 4096 + 64L * F.pieces();
   const auto jet_at = [&](double t, PowerEnd& e) {
     double xa[kJet];
-    F.xa_at(seg, t, t - t0, xa);
+    F.template xa_at<kJet>(seg, t, t - t0, xa);
     e.t = t;
     com_power_jet(mu, xa, e.P);
   };
@@ -83,8 +83,8 @@ double wave_peak_p_def_com(const Model& M) {
     if (!bounded) continue;
     // Each interval's own bound (tighter than the piece's for a polynomial).
     for (int k = 0; k < n; ++k) {
-      F.xa_bounds(seg, nodes[std::size_t(k)].t, nodes[std::size_t(k) + 1].t, XB);
-      bounds[std::size_t(k)] = std::min(B, com_power_bound(mu, XB));
+      if (n > 1) F.xa_bounds(seg, nodes[std::size_t(k)].t, nodes[std::size_t(k) + 1].t, XB);
+      bounds[std::size_t(k)] = n > 1 ? std::min(B, com_power_bound(mu, XB)) : B;
     }
     // The interval beside the largest node, on the side P rises to, first.
     const std::size_t first = nodes[top].P[1] >= 0.0 || top == 0 ? std::min<std::size_t>(top, std::size_t(n) - 1) : top - 1;

@@ -35,13 +35,31 @@ inline void taylor_at(const double c[kCoef], double s, double out[kCoef]) {
     for (int i = kCoef - 2; i >= j; --i) out[i] += s * out[i + 1];
 }
 
-// Bounds on |q^(n)| over [m - L, m + L], n < N, from q's Taylor coefficients tm at m.
+// j! / (j - n)!, the factor of c_j in the n-th derivative of c_j s^j.
+struct Falling {
+  double f[kCoef][kCoef] = {};
+  constexpr Falling() {
+    for (int j = 0; j < kCoef; ++j) {
+      double v = 1.0;
+      for (int n = 0; n <= j; ++n) {
+        f[j][n] = v;
+        v *= double(j - n);
+      }
+    }
+  }
+};
+constexpr Falling kFalling{};
+
+// Bounds on |q^(n)| over [m - L, m + L], n < N, from q's Taylor coefficients tm at m (0 above the
+// degree).
 inline void derivative_bounds(const double tm[kCoef], double L, double* out, int N) {
+  double a[kCoef];
+  for (int j = 0; j < kCoef; ++j) a[j] = std::fabs(tm[j]);
   for (int n = 0; n < N; ++n) {
     double b = 0.0;
     if (n < kCoef) {
       // sum_{j >= n} |tm_j| j! / (j - n)! L^(j - n), by Horner in L from the top.
-      for (int j = kCoef - 1; j >= n; --j) b = b * L + std::fabs(tm[j]) * (kFactorial[j] / kFactorial[j - n]);
+      for (int j = kCoef - 1; j >= n; --j) b = b * L + a[j] * kFalling.f[j][n];
     }
     out[n] = b;
   }
@@ -88,12 +106,11 @@ class PolyForm {
     poly2(s.p, s0, uf0, vf0);
   }
 
-  void ground_forced(const Seg& s, double t, double, Cx, double& uf, double& vf, double xa[kJet]) const {
+  template <int N>
+  void ground_forced(const Seg& s, double t, double, Cx, double& uf, double& vf, double xa[]) const {
     const double sv = t - s.tp;
     poly2(s.p, sv, uf, vf);
-    double tc[kCoef];
-    taylor_at(s.a, sv, tc);
-    values(tc, xa);
+    xa_from(s.a, sv, xa, N);
   }
 
   bool forced_bounds(const Seg& s, double t0, double t1, double F[kJet], double FA[kJet]) const {
@@ -109,20 +126,18 @@ class PolyForm {
 
   void air_start(Seg& s, int piece, double t0) const { load(s, piece, t0); }
 
-  void air_increments(const Seg& s, double, double tau, double& dx, double& dv, double xa[kJet]) const {
+  template <int N>
+  void air_increments(const Seg& s, double, double tau, double& dx, double& dv, double xa[]) const {
     const double* c = s.xt;
     dx = tau * tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5])));
     dv = tau * (2.0 * c[2] + tau * (3.0 * c[3] + tau * (4.0 * c[4] + tau * 5.0 * c[5])));
-    double tc[kCoef];
-    taylor_at(c, tau, tc);
-    values(tc, xa);
+    xa_from(c, tau, xa, N);
   }
 
   // x_a^(k)(t), k < kJet (the peak_power search's evaluation).
-  void xa_at(const Seg& s, double t, double, double xa[kJet]) const {
-    double tc[kCoef];
-    taylor_at(s.a, t - s.tp, tc);
-    values(tc, xa);
+  template <int N>
+  void xa_at(const Seg& s, double t, double, double xa[]) const {
+    xa_from(s.a, t - s.tp, xa, N);
   }
 
   void xa_start(const Seg& s, double xa[kJet]) const { values(s.xt, xa); }
@@ -140,6 +155,16 @@ class PolyForm {
     s.tp = pp_.breakpoints[std::size_t(piece)];
     for (int m = 0; m < kCoef; ++m) s.a[m] = m <= deg_ ? pp_.coefficients[std::size_t(deg_ - m)][std::size_t(piece)] : 0.0;
     taylor_at(s.a, t0 - s.tp, s.xt);
+  }
+  // x_a^(n)(s), n < N, of the polynomial with coefficients c: the Taylor shift's first N (the
+  // higher ones are not formed).
+  static void xa_from(const double c[kCoef], double s, double xa[], int N) {
+    double out[kCoef];
+    for (int j = 0; j < kCoef; ++j) out[j] = c[j];
+    const int top = N < kCoef ? N : kCoef;
+    for (int j = 0; j < top; ++j)
+      for (int i = kCoef - 2; i >= j; --i) out[i] += s * out[i + 1];
+    for (int n = 0; n < N; ++n) xa[n] = n < kCoef ? kFactorial[n] * out[n] : 0.0;
   }
   // x_a^(n) = n! c_n from Taylor coefficients, n < kJet (0 above the degree).
   static void values(const double c[kCoef], double xa[kJet]) {

@@ -35,6 +35,8 @@ struct Model {
   double sin_start = 0.0, cos_start = 0.0, sin_stop = 0.0, cos_stop = 0.0;
   // Any waveform but the sine (null for the sine, whose fields above then hold).
   const Waveform* wave = nullptr;
+  // A general waveform's x_a'(0+) and x_a'(T-), which every case reads several times.
+  double wave_v_start = 0.0, wave_v_stop = 0.0;
 
   /// A case driven by a waveform: the sine's own fields, or `wave` for another family (which
   /// must outlive the model).
@@ -44,6 +46,8 @@ struct Model {
     } else {
       wave = &waveform;
       T = waveform.duration();
+      wave_v_start = waveform.at(0.0, 0).v;
+      wave_v_stop = waveform.at(T, waveform.pieces() - 1).v;
     }
   }
   /// A case driven by the sine.
@@ -81,9 +85,9 @@ struct Model {
     return (v0 > threshold) + (v1 > threshold);
   }
   /// x_a'(0+), the velocity the actuator jumps to at the start [m/s].
-  double xa_dot_start() const { return wave ? wave->at(0.0, 0).v : A * w * cos_start; }
+  double xa_dot_start() const { return wave ? wave_v_start : A * w * cos_start; }
   /// x_a'(T-), the velocity the actuator jumps from at the stop [m/s].
-  double xa_dot_stop() const { return wave ? wave->at(T, wave->pieces() - 1).v : A * w * cos_stop; }
+  double xa_dot_stop() const { return wave ? wave_v_stop : A * w * cos_stop; }
 
   /// Total external force on the robot: spring and damper on the ground, and gravity [N].
   double f_ext(double x, double v, bool ground) const {

@@ -73,36 +73,55 @@ Derivatives Waveform::at(double t) const {
   return at(t, piece_at(t));
 }
 
-Waveform::RoundOff Waveform::round_off() const {
+// Each piece's one-sided values at its two ends, each evaluated once: the round-off thresholds
+// and the jumps at the breakpoints all come from them.
+struct Waveform::Ends {
+  std::vector<Derivatives> left, right;  // at(piece_start(i), i), at(piece_start(i + 1), i)
+};
+
+Waveform::Ends Waveform::ends() const {
+  Ends e;
+  const int n = pieces();
+  e.left.resize(std::size_t(n));
+  e.right.resize(std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    e.left[std::size_t(i)] = at(piece_start(i), i);
+    e.right[std::size_t(i)] = at(piece_start(i + 1), i);
+  }
+  return e;
+}
+
+Waveform::RoundOff Waveform::round_off(const Ends& e) const {
   // 1e-9 of the largest |x_a'| and |x_a''| at the ends of the pieces (the scales against which a
   // jump is round-off), plus a floor for waveforms at rest there.
   double v = 0.0, a = 0.0;
-  for (int i = 0; i < pieces(); ++i) {
-    const Derivatives l = at(piece_start(i), i), r = at(piece_start(i + 1), i);
+  for (std::size_t i = 0; i < e.left.size(); ++i) {
+    const Derivatives &l = e.left[i], &r = e.right[i];
     v = std::max({v, std::fabs(l.v), std::fabs(r.v)});
     a = std::max({a, std::fabs(l.a), std::fabs(r.a)});
   }
   return RoundOff{1e-9 * v + 1e-15, 1e-9 * a + 1e-12};
 }
 
-Derivatives Waveform::jumps(int i, RoundOff threshold) const {
-  const double t = piece_start(i);
-  const Derivatives l = at(t, i - 1), r = at(t, i);
+Derivatives Waveform::jumps(const Ends& e, int i, RoundOff threshold) const {
+  const Derivatives &l = e.right[std::size_t(i) - 1], &r = e.left[std::size_t(i)];
   const double v = r.v - l.v, a = r.a - l.a;
   return Derivatives{0.0, std::fabs(v) <= threshold.v ? 0.0 : v, std::fabs(a) <= threshold.a ? 0.0 : a, 0.0};
 }
 
 double Waveform::velocity_jump(int i) const {
   if (i <= 0 || i >= pieces()) return 0.0;
-  return jumps(i, round_off()).v;
+  const Ends e = ends();
+  return jumps(e, i, round_off(e)).v;
 }
 
 std::vector<Waveform::Stop> Waveform::stops() const {
   std::vector<Stop> out;
   if (pieces() > 1) {
-    const RoundOff threshold = round_off();  // once: it reads every piece
+    const Ends e = ends();
+    const RoundOff threshold = round_off(e);
     for (int i = 1; i < pieces(); ++i) {
-      const Derivatives j = jumps(i, threshold);
+      const Derivatives j = jumps(e, i, threshold);
       if (j.v != 0.0 || j.a != 0.0) out.push_back(Stop{i, j.v});
     }
   }
@@ -111,9 +130,10 @@ std::vector<Waveform::Stop> Waveform::stops() const {
 }
 
 int Waveform::n_impulses() const {
-  const RoundOff threshold = round_off();
-  int n = (std::fabs(at(0.0, 0).v) > threshold.v) + (std::fabs(at(duration(), pieces() - 1).v) > threshold.v);
-  for (int i = 1; i < pieces(); ++i) n += jumps(i, threshold).v != 0.0;
+  const Ends e = ends();
+  const RoundOff threshold = round_off(e);
+  int n = (std::fabs(e.left.front().v) > threshold.v) + (std::fabs(e.right.back().v) > threshold.v);
+  for (int i = 1; i < pieces(); ++i) n += jumps(e, i, threshold).v != 0.0;
   return n;
 }
 

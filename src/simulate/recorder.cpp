@@ -10,6 +10,9 @@ Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult&
       sampling_(options.trajectory), dt_(options.sample_interval),
       sample_end_(model.T + options.time_after_stop) {
   out_.clear();
+  // A general waveform's derivatives at an event's time, shared by its rows and limits: on the
+  // piece holding the time (ForcingAngle clamps piece_at to [piece, last]).
+  if (model.wave) angle_.last = model.wave->pieces() - 1;
 }
 
 void Recorder::sample(double t, State s, Phase p, int piece) {
@@ -89,7 +92,9 @@ void Recorder::event_rows(double t, State before, Phase pb, State after, Phase p
 void Recorder::power_candidate(double t, State s, Phase p) {
   double power;
   if (model_.wave) {
-    power = model_.p_def(t, s.x, s.v, p);  // the piece holding t (impulse() takes both limits)
+    // The piece holding t (impulse() takes both limits); one evaluation for both limits at t.
+    if (p.running) angle_.at(model_, t);
+    power = model_.p_def_of(s.x, s.v, p, angle_.d);
   } else {
     if (p.running) angle_.at(model_, t);
     power = model_.p_def(s.x, s.v, p, angle_.sin, angle_.cos);
@@ -158,7 +163,8 @@ void Recorder::touchdown(double t, State before, State after, bool running) {
     // The collision is an impulse of the ground, not work of spring, damper or gravity.
     double xa_dot;
     if (model_.wave) {
-      xa_dot = model_.xa_dot(t, true);
+      angle_.at(model_, t);
+      xa_dot = angle_.d.v;
     } else {
       angle_.at(model_, t);
       xa_dot = model_.A * model_.w * angle_.cos;

@@ -45,6 +45,12 @@ class Recorder {
   /// has them (the exact solver's closed forms do): the recorder then needs no sin or cos of its
   /// own there. Kept per time, so that it can never stand in for another time.
   void forcing_angle(double t, double sin_th, double cos_th) { angle_.set(t, sin_th, cos_th); }
+  /// The same for a general waveform: x_a's derivatives at t (on the piece holding t, or at the
+  /// end of the piece an event ends).
+  void actuator(double t, const Derivatives& d) {
+    angle_.t = t;
+    angle_.d = d;
+  }
 
   /// Number of hybrid events so far (lift-offs, touchdowns, apexes, stops).
   int events() const { return int(out_.events.size()); }
