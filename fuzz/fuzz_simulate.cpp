@@ -1,8 +1,9 @@
 // libFuzzer target: arbitrary bytes become RobotParams, Actuation and SolverOptions (raw double
 // bit patterns, NaN, +/-inf, huge, tiny, zero, negative, near the paper's values), simulated
 // with both methods, and a small run_sweep; and waveforms of the harmonics and ppoly families
-// (any number of terms or pieces, any degree, any values) simulated with every method and in a
-// small run_batch. InvalidArgument is an accepted outcome; anything
+// (any number of terms or pieces, any degree, any values, sometimes with a trajectory or without
+// the motor's meter) simulated with every method (the exact method's closed forms for every
+// family) and in a small run_batch. InvalidArgument is an accepted outcome; anything
 // else (another exception, a crash, a sanitizer report, a hang past -timeout) is a failure.
 //
 //   cmake -S . -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ -DLIFTOFF_BUILD_FUZZ=ON \
@@ -220,14 +221,23 @@ Waveform make_waveform(FuzzedDataProvider& in) {
 
 void simulate_waveform(FuzzedDataProvider& in, const RobotParams& robot, SolverOptions o) {
   const Waveform w = make_waveform(in);
-  o.trajectory = false;
+  // A trajectory sometimes (at most 1e5 rows), the motor's meter sometimes off.
+  bool valid = true;
+  try {
+    w.validate();  // before duration(), which reads the breakpoints
+  } catch (const InvalidArgument&) {
+    valid = false;
+  }
+  if (o.trajectory && !(valid && (w.duration() + o.time_after_stop) / o.sample_interval < 1e5)) o.trajectory = false;
+  o.motor = in.ConsumeBool();
   o.max_steps = std::min(o.max_steps, 5000L);
+  // Every family has the exact method's closed forms now: exact and auto run them (auto as exact).
   for (const Method m : {Method::cvode, Method::exact, Method::automatic}) {
     o.method = m;
     try {
       const JumpResult r = simulate(robot, w, o);
       check_result(r);
-      if (m == Method::exact) std::abort();  // the exact method has no closed forms for these yet
+      if (r.method != (m == Method::cvode ? Method::cvode : Method::exact)) std::abort();
     } catch (const InvalidArgument&) {
     }
   }
