@@ -39,6 +39,7 @@ struct Run {
   std::size_t cases = 0;
   double best_s = 0.0, mean_s = 0.0;
   double steps_per_case = 0.0;
+  double motor_evals_per_case = 0.0;  // the exact method's motor meter (waveforms only)
   double speedup = 1.0, efficiency = 1.0;
   bool identical = true;  // bit-identical to the 1-thread run of the same method
   std::size_t simulations = 0;
@@ -324,36 +325,63 @@ std::vector<liftoff::Waveform> waveform_grid(const liftoff::Grid& grid, const st
   return out;
 }
 
-// Each family on the paper grid through run_batch, one thread, beside the sine in the same run.
+// Each family on the paper grid through run_batch, one thread, beside the sine in the same run:
+// CVODE, the exact method, and the exact method with the motor's meter off (SolverOptions::motor),
+// which shows the meter's share. The repeats go round the three families in turn, so that a change
+// of the machine's load falls on all of them alike; each family's best is reported.
 void bench_waveforms(const Config& cfg, std::vector<Run>& runs) {
   const liftoff::Grid grid = paper_grid(cfg.quick);
   liftoff::SweepOptions one;
   one.threads = 1;
-  for (const liftoff::Method method : {liftoff::Method::cvode, liftoff::Method::automatic}) {
+  const char* families[] = {"sine", "harmonics", "ppoly"};
+  std::vector<liftoff::Waveform> waves[3];
+  for (int f = 0; f < 3; ++f) waves[f] = waveform_grid(grid, families[f]);
+  struct Variant {
+    const char* name;
+    liftoff::Method method;
+    bool motor;
+  };
+  for (const Variant v : {Variant{"cvode", liftoff::Method::cvode, true}, Variant{"exact", liftoff::Method::exact, true},
+                          Variant{"exact-nomotor", liftoff::Method::exact, false}}) {
     liftoff::SolverOptions solver;
-    solver.method = method;
-    double sine_s = 0.0;
-    for (const char* family : {"sine", "harmonics", "ppoly"}) {
-      const std::vector<liftoff::Waveform> waves = waveform_grid(grid, family);
+    solver.method = v.method;
+    solver.motor = v.motor;
+    double best[3] = {1e300, 1e300, 1e300};
+    liftoff::SweepResult out[3];
+    for (int k = 0; k < cfg.repeat; ++k) {
+      for (int f = 0; f < 3; ++f) {
+        const auto t0 = clock_type::now();
+        out[f] = liftoff::run_batch(liftoff::RobotParams{}, waves[f], solver, one);
+        best[f] = std::min(best[f], seconds_since(t0));
+      }
+    }
+    for (int f = 0; f < 3; ++f) {
       Run r;
       r.section = "waveforms";
-      r.method = method == liftoff::Method::cvode ? "cvode" : "auto";
-      r.scheme = family;
-      r.cases = waves.size();
-      r.best_s = 1e300;
-      liftoff::SweepResult out;
-      for (int k = 0; k < cfg.repeat; ++k) {
-        const auto t0 = clock_type::now();
-        out = liftoff::run_batch(liftoff::RobotParams{}, waves, solver, one);
-        r.best_s = std::min(r.best_s, seconds_since(t0));
-      }
+      r.method = v.name;
+      r.scheme = families[f];
+      r.cases = waves[f].size();
+      r.best_s = best[f];
       double steps = 0.0;
-      for (std::uint32_t n : out.steps) steps += n;
+      for (std::uint32_t n : out[f].steps) steps += n;
       r.steps_per_case = steps / double(r.cases);
-      if (std::string(family) == "sine") sine_s = r.best_s;
-      r.speedup = r.best_s / sine_s;  // here: the time relative to the sine's
-      std::printf("  %-6s %-10s %9.4f s %8.2f us/case %7.1f steps/case  x%5.2f the sine's time\n", r.method.c_str(),
-                  family, r.best_s, 1e6 * r.best_s / double(r.cases), r.steps_per_case, r.speedup);
+      if (v.method == liftoff::Method::exact && v.motor) {
+        // The meter's evaluations of F_m and P_m, from one untimed pass.
+        liftoff::Simulator sim(solver);
+        liftoff::JumpResult res;
+        double motor = 0.0;
+        for (const liftoff::Waveform& w : waves[f]) {
+          sim.run(liftoff::RobotParams{}, w, res);
+          motor += double(res.stats.motor_evals);
+        }
+        r.motor_evals_per_case = motor / double(r.cases);
+      }
+      r.speedup = best[f] / best[0];  // here: the time relative to the sine's in the same run
+      std::printf("  %-13s %-10s %9.4f s %8.2f us/case %7.1f %s/case", r.method.c_str(), families[f], r.best_s,
+                  1e6 * r.best_s / double(r.cases), r.steps_per_case, v.method == liftoff::Method::cvode ? "steps" : "evals");
+      if (r.motor_evals_per_case > 0.0) std::printf(" %6.1f motor evals/case", r.motor_evals_per_case);
+      else std::printf("                       ");
+      std::printf("  x%5.2f the sine's time\n", r.speedup);
       runs.push_back(r);
     }
   }
@@ -420,14 +448,14 @@ void write_json(const Config& cfg, const std::vector<Run>& runs, const std::stri
   out << "  \"runs\": [\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const Run& r = runs[i];
-    char line[640];
+    char line[720];
     std::snprintf(line, sizeof line,
                   "    {\"section\": \"%s\", \"method\": \"%s\", \"scheme\": \"%s\", \"threads\": %d, "
                   "\"cases\": %zu, \"best_s\": %.6g, \"mean_s\": %.6g, \"cases_per_s\": %.6g, "
-                  "\"us_per_case\": %.6g, \"steps_per_case\": %.6g, \"speedup\": %.4f, \"efficiency\": %.4f, "
+                  "\"us_per_case\": %.6g, \"steps_per_case\": %.6g, \"motor_evals_per_case\": %.6g, \"speedup\": %.4f, \"efficiency\": %.4f, "
                   "\"bit_identical\": %s, \"simulations\": %zu}%s\n",
                   r.section.c_str(), r.method.c_str(), r.scheme.c_str(), r.threads, r.cases, r.best_s, r.mean_s,
-                  double(r.cases) / r.best_s, 1e6 * r.best_s / double(r.cases), r.steps_per_case, r.speedup,
+                  double(r.cases) / r.best_s, 1e6 * r.best_s / double(r.cases), r.steps_per_case, r.motor_evals_per_case, r.speedup,
                   r.efficiency, r.identical ? "true" : "false", r.simulations, i + 1 < runs.size() ? "," : "");
     out << line;
   }
@@ -453,7 +481,7 @@ int main(int argc, char** argv) {
     }
     if (cfg.waveforms) {
       std::printf("\nwaveforms on the paper grid through run_batch, 1 thread (harmonics K = 4; ppoly: the sine's "
-                  "16-piece clamped cubic spline):\n");
+                  "16-piece clamped cubic spline), ratios to the sine within each method:\n");
       bench_waveforms(cfg, runs);
       std::printf("\nbatch overhead: 100 exact cases\n");
       bench_batch_overhead(cfg, runs);
