@@ -21,9 +21,13 @@
 //   double ground_cap(int i), air_cap(int i);   the longest step on piece i, ground and air
 //   void ground_start(Seg&, int piece, double t0, double& uf0, double& vf0)
 //                                               the forced response u_f, u_f' at t0
-//   template <int N> void ground_forced(const Seg&, double t, double tau, Cx el, double& uf, double& vf, double* xa)
+//   double drive_rate()                         an angular rate r whose e^{i r tau} ground_forced reads
+//                                               (0 if none), formed with the free oscillation's angle
+//   template <int N> void ground_forced(const Seg&, double t, double tau, Cx el, Cx ew, double& uf, double& vf,
+//                                       double* xa)
 //                                               u_f, u_f' at t = t0 + tau (el = e^{lambda tau} in the
-//                                               light and under-damped regimes), and x_a^(k)(t), k < N
+//                                               light and under-damped regimes, ew = e^{i r tau}), and
+//                                               x_a^(k)(t), k < N
 //   bool forced_bounds(const Seg&, double t0, double t1, double* F, double* FA)
 //                                               bounds on |u_f^(k)| and |(u_f + x_a)^(k)| over
 //                                               [t0, t1], k < kJet; false where there are none
@@ -137,11 +141,20 @@ class WaveCase : public Case {
     const GroundConstants& C = C_;
     const double tau = t - s.t0;
     if (s.ground) {
-      Cx el{0.0, 0.0};
-      if (C.regime == Regime::light || C.regime == Regime::under) el = exp_(-C.sigma * tau) * expi(C.wd * tau);
+      // e^{lambda tau} for the free oscillation and e^{i r tau} for the forcing (r = F_.drive_rate(),
+      // 0 for a polynomial), two angles in one expi2.
+      Cx el{0.0, 0.0}, ed, ew{1.0, 0.0};
+      const double r = F_.drive_rate();
+      if (C.regime == Regime::light || C.regime == Regime::under) {
+        if (r != 0.0) expi2(C.wd * tau, r * tau, ed, ew);
+        else ed = expi(C.wd * tau);
+        el = exp_(-C.sigma * tau) * ed;
+      } else if (r != 0.0) {
+        ew = expi(r * tau);
+      }
       double EC = 0.0, ES = 0.0, uf, vf;  // (homogeneous sets both in every regime)
       C.homogeneous(tau, el, EC, ES);
-      F_.template ground_forced<N>(s.f, t, tau, el, uf, vf, xa);
+      F_.template ground_forced<N>(s.f, t, tau, el, ew, uf, vf, xa);
       const double x = C.x_eq + (EC * s.a0 + ES * (s.b0 + C.sigma * s.a0)) + uf;
       const double v = (EC * s.b0 - ES * (C.sigma * s.b0 + C.w0sq * s.a0)) + vf;
       return WavePoint{t, x, v};

@@ -112,10 +112,12 @@ class HarmonicsForm {
     }
   }
 
+  // The base angular rate w: ground_forced's e1 = e^{i w tau}.
+  double drive_rate() const { return kw_[0]; }
+
   template <int N>
-  void ground_forced(const Seg& s, double, double tau, Cx el, double& uf, double& vf, double xa[]) const {
-    // e^{i k w tau} by powers of e^{i w tau}: k ulps at most for k <= 32.
-    const Cx e1 = expi(kw_[0] * tau);
+  void ground_forced(const Seg& s, double, double tau, Cx el, Cx e1, double& uf, double& vf, double xa[]) const {
+    // e^{i k w tau} by powers of e1 = e^{i w tau}: k ulps at most for k <= 32.
     Cx E{1.0, 0.0};
     uf = vf = 0.0;
     XaSum<N> sum;

@@ -106,8 +106,11 @@ class PolyForm {
     poly2(s.p, s0, uf0, vf0);
   }
 
+  // No angle: the forced response is a polynomial.
+  double drive_rate() const { return 0.0; }
+
   template <int N>
-  void ground_forced(const Seg& s, double t, double, Cx, double& uf, double& vf, double xa[]) const {
+  void ground_forced(const Seg& s, double t, double, Cx, Cx, double& uf, double& vf, double xa[]) const {
     const double sv = t - s.tp;
     poly2(s.p, sv, uf, vf);
     xa_from(s.a, sv, xa, N);
