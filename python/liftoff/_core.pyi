@@ -250,7 +250,7 @@ def simulate(
     [Hz], `phase` phi [rad], `amplitude` A [m], `cycles` N (a positive real). `robot` defaults to
     the paper's. `method` is 'cvode' (SUNDIALS CVODE with root finding, tolerances `rtol` and
     `atol`, default 3e-10 and 1e-12), 'exact' (closed-form segments; the tolerances are not
-    used; the sine only, so far) or 'auto' (exact where the model has closed forms, else CVODE).
+    used; every waveform family) or 'auto' (exact where the model has closed forms, else CVODE).
     `waveform` (a Waveform) drives the case instead of frequency and phase. `trajectory=True` records the sampled trajectory every `sample_interval` seconds
     (default 1e-4); `time_after_stop` is the time limit after T [s] (default 5). Bad values raise
     InvalidArgument (a ValueError) naming the parameter; the GIL is released while C++ runs.

@@ -23,7 +23,7 @@ struct ForcingAngle;
 
 /// Derived constants of one case and the right-hand side of Eq. 1 with its derived quantities.
 /// The sine (the paper's drive) is inline, from its forcing angle; any other waveform answers
-/// through `wave` (CVODE only: the exact solver's closed forms are the sine's).
+/// through `wave` (the exact solver's other families evaluate their own closed forms, exact_wave_*).
 struct Model {
   // Robot.
   double m, m_a, m_p, k, c, g, e;

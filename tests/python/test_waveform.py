@@ -105,9 +105,10 @@ def test_method_auto_and_exact():
     assert liftoff.simulate(waveform=sine, method="auto").method == "exact"
     assert liftoff.simulate(waveform=sine, method="auto").h_max == liftoff.simulate(8.0, 1.0, method="exact").h_max
     harm = Waveform.harmonics(8.0, [0.004], [1.0])
-    assert liftoff.simulate(waveform=harm, method="auto").method == "cvode"
-    with pytest.raises(ValueError, match="method = exact"):
-        liftoff.simulate(waveform=harm, method="exact")
+    assert liftoff.simulate(waveform=harm, method="auto").method == "exact"  # closed forms for every family
+    assert liftoff.simulate(waveform=harm, method="exact").h_max == pytest.approx(
+        liftoff.simulate(8.0, 1.0, method="exact").h_max, rel=1e-12)
+    assert liftoff.simulate(waveform=harm, method="cvode").method == "cvode"
     with pytest.raises(ValueError, match="unknown method"):
         liftoff.simulate(waveform=harm, method="euler")
 
