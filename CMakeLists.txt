@@ -41,6 +41,7 @@ add_library(liftoff_core
   src/exact/exact_power.cpp
   src/exact/exact_segments.cpp
   src/exact/exact_solver.cpp
+  src/simulate/limits.cpp
   src/simulate/motor.cpp
   src/simulate/recorder.cpp
   src/simulate/result.cpp

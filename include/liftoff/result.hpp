@@ -13,7 +13,7 @@ namespace liftoff {
 enum class Method : std::uint8_t {
   cvode,      ///< SUNDIALS CVODE with root finding for the events
   exact,      ///< closed-form segments with root isolation (the reference)
-  automatic,  ///< "auto": exact where the model has closed forms (the sine so far), else CVODE
+  automatic,  ///< "auto" (the default): exact where the model has closed forms (the sine so far), else CVODE
 };
 
 /// Which flight was the highest (MODEL.md, "Results of one case").

@@ -19,7 +19,7 @@ enum class CvodeScheme : std::uint8_t {
 
 /// Integration settings for one case.
 struct SolverOptions {
-  Method method = Method::cvode;                         ///< which solver
+  Method method = Method::automatic;                     ///< which solver; auto: exact where it has closed forms, else CVODE
   CvodeScheme scheme = CvodeScheme::adams_fixed_point;   ///< CVODE only: method and nonlinear solver
   double rtol = 3e-10;                                   ///< CVODE relative tolerance [-]; see README "Accuracy"
   double atol = 1e-12;                                   ///< CVODE absolute tolerance [m, m/s]

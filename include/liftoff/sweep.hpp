@@ -93,6 +93,12 @@ struct SweepResult {
   std::vector<double> peak_power;        ///< max P_def = mu x_a' x_a'' (centre-of-mass frame) over 0 < t < T [W]
   std::vector<double> peak_power_lab;    ///< the same with lab-frame velocities [W]
   std::vector<double> work;              ///< work on the centre of mass over [0, T] [J]
+  std::vector<double> peak_force;        ///< sup |F_m| over 0 < t < T, impulses left out [N]
+  std::vector<double> peak_motor_power;  ///< sup P_m = F_m x_a' over 0 < t < T [W]
+  std::vector<double> motor_work;        ///< the motor's work, impulses included [J]
+  std::vector<double> positive_work;     ///< the motor's positive work, impulses included [J]
+  std::vector<double> efficiency;        ///< m g h_max / positive_work [-]
+  std::vector<std::int32_t> n_impulses;  ///< jumps of x_a' [-]
   std::vector<double> t_end;             ///< time the case ended [s]
   std::vector<Status> status;            ///< ok or why the case did not finish (one byte)
   std::vector<std::uint32_t> steps;      ///< integrator steps (closed-form evaluations for exact) [-]
@@ -102,7 +108,7 @@ struct SweepResult {
   bool cancelled = false;                ///< true if the cancel flag stopped the sweep early
 
   /// Bytes of column storage per case [bytes] (messages not counted).
-  static constexpr std::size_t bytes_per_case = 10 * sizeof(double) + sizeof(std::int32_t) +
+  static constexpr std::size_t bytes_per_case = 15 * sizeof(double) + 2 * sizeof(std::int32_t) +
                                                 sizeof(Mode) + sizeof(Status) + sizeof(std::uint32_t) +
                                                 sizeof(std::uint8_t);
   /// Number of rows.

@@ -70,6 +70,8 @@ class Waveform {
   /// The number of jumps of x_a', at the start and the stop (x_a' there against rest) and at
   /// breakpoints, counted above the same round-off threshold as velocity_jump.
   int n_impulses() const;
+  /// The times of those jumps, in order (0 for the start, T for the stop) [s].
+  std::vector<double> impulse_times() const;
   /// The time after which the waveform repeats (1 / f for the sine and harmonics), or infinity [s].
   double period() const;
   /// The shortest time scale: a period of the fastest term, or the shortest piece [s].

@@ -29,6 +29,12 @@ SHOWCASE_FIELDS = (
     ("peak_power", "W"),
     ("peak_power_lab", "W"),
     ("work", "J"),
+    ("peak_force", "N"),
+    ("peak_motor_power", "W"),
+    ("motor_work", "J"),
+    ("positive_work", "J"),
+    ("efficiency", ""),
+    ("n_impulses", ""),
     ("status", ""),
 )
 METHODS = ("cvode", "exact", "auto")
@@ -348,7 +354,7 @@ def run_explore(args: argparse.Namespace) -> int:
         return 1
 
 
-def _solver_options(p: argparse.ArgumentParser, method_default: str = "cvode") -> None:
+def _solver_options(p: argparse.ArgumentParser, method_default: str = "auto") -> None:
     p.add_argument("--method", choices=METHODS, default=method_default, help=f"integration method (default {method_default})")
     p.add_argument("--rtol", type=number, default=None, help="CVODE relative tolerance (default: the core's 3e-10)")
     p.add_argument("--atol", type=number, default=None, help="CVODE absolute tolerance (default: the core's 1e-12)")
@@ -433,7 +439,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=run_explore, parser=p)
 
     p = sub.add_parser("showcase", help="simulate the paper's stutter and single jumps and print them")
-    p.add_argument("--method", choices=METHODS, default="cvode", help="integration method")
+    p.add_argument("--method", choices=METHODS, default="auto", help="integration method")
     p.set_defaults(run=showcase, parser=p)
     return parser
 

@@ -47,7 +47,7 @@ __all__ = [
 
 FORMAT = "liftoff-sweep-dataset"
 """The manifest's `format` field, which marks a directory as a liftoff sweep dataset."""
-FORMAT_VERSION = 2  # 2: peak_power in the centre-of-mass frame, peak_power_lab added
+FORMAT_VERSION = 3  # 2: peak_power in the centre-of-mass frame, peak_power_lab added; 3: the motor's columns
 """The version of the dataset layout this liftoff writes and reads."""
 MANIFEST = "_manifest.json"
 """The manifest's file name inside the dataset directory."""
@@ -323,7 +323,7 @@ def write_sweep(
     amplitude: ArrayLike = 0.004,
     cycles: ArrayLike = 1,
     robot: Any = None,
-    method: str = "cvode",
+    method: str = "auto",
     threads: Optional[int] = None,
     progress: bool = True,
     rtol: Optional[float] = None,

@@ -58,15 +58,16 @@ py::dict stats_dict(const SolverStats& s) {
   d["rhs_evals"] = s.rhs_evals;
   d["root_evals"] = s.root_evals;
   d["restarts"] = s.restarts;
+  d["motor_evals"] = s.motor_evals;
   return d;
 }
 
-const char* kTrajectoryColumns[] = {"t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_def_lab", "p_ext"};
+const char* kTrajectoryColumns[] = {"t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_def_lab", "p_ext", "f_motor", "p_motor"};
 constexpr int kTrajectoryColumnCount = int(std::size(kTrajectoryColumns));
 
 const std::vector<double>& trajectory_column(const Trajectory& tr, int i) {
   const std::vector<double>* columns[] = {&tr.t,      &tr.x,     &tr.v,         &tr.x_a,  &tr.xa_dot,
-                                          &tr.xA_dot, &tr.p_def, &tr.p_def_lab, &tr.p_ext};
+                                          &tr.xA_dot, &tr.p_def, &tr.p_def_lab, &tr.p_ext, &tr.f_motor, &tr.p_motor};
   static_assert(std::size(columns) == std::size(kTrajectoryColumns));
   return *columns[i];
 }
@@ -180,6 +181,14 @@ void bind_core(py::module_& m) {
       .def_readonly("peak_power_lab", &JumpResult::peak_power_lab,
                     "max of P_def with lab-frame velocities over 0 < t < T [W]")
       .def_readonly("work", &JumpResult::work, "work of external forces on the centre of mass over [0, T] [J]")
+      .def_readonly("peak_force", &JumpResult::peak_force,
+                    "sup of |F_m| over 0 < t < T, the motor's force on the actuator mass, impulses left out [N]")
+      .def_readonly("peak_motor_power", &JumpResult::peak_motor_power, "sup of P_m = F_m x_a' over 0 < t < T [W]")
+      .def_readonly("motor_work", &JumpResult::motor_work, "the motor's work over (0, T), impulses included [J]")
+      .def_readonly("positive_work", &JumpResult::positive_work,
+                    "the motor's positive work (no regeneration), impulses included [J]")
+      .def_readonly("efficiency", &JumpResult::efficiency, "m g h_max / positive_work (0 without lift-off) [-]")
+      .def_readonly("n_impulses", &JumpResult::n_impulses, "number of jumps of x_a' (start, stop, breakpoints)")
       .def_readonly("t_end", &JumpResult::t_end, "time the case ended [s]")
       .def_property_readonly("status", [](const JumpResult& r) { return to_string(r.status); })
       .def_readonly("message", &JumpResult::message, "why the case failed, when it did")
@@ -211,6 +220,12 @@ void bind_core(py::module_& m) {
              d["peak_power"] = r.peak_power;
              d["peak_power_lab"] = r.peak_power_lab;
              d["work"] = r.work;
+             d["peak_force"] = r.peak_force;
+             d["peak_motor_power"] = r.peak_motor_power;
+             d["motor_work"] = r.motor_work;
+             d["positive_work"] = r.positive_work;
+             d["efficiency"] = r.efficiency;
+             d["n_impulses"] = r.n_impulses;
              d["t_end"] = r.t_end;
              d["status"] = to_string(r.status);
              d["message"] = r.message;
@@ -262,7 +277,7 @@ void bind_core(py::module_& m) {
         return result;
       },
       py::arg("frequency") = py::none(), py::arg("phase") = py::none(), py::arg("amplitude") = 0.004,
-      py::arg("cycles") = 1.0, py::arg("robot") = py::none(), py::arg("method") = "cvode",
+      py::arg("cycles") = 1.0, py::arg("robot") = py::none(), py::arg("method") = "auto",
       py::arg("rtol") = py::none(), py::arg("atol") = py::none(), py::arg("trajectory") = false,
       py::arg("sample_interval") = py::none(), py::arg("time_after_stop") = py::none(), py::kw_only(),
       py::arg("waveform") = py::none(),

@@ -49,6 +49,12 @@ void add_result_columns(SweepResult&& result, py::dict& out) {
   out["peak_power"] = to_numpy(std::move(result.peak_power));
   out["peak_power_lab"] = to_numpy(std::move(result.peak_power_lab));
   out["work"] = to_numpy(std::move(result.work));
+  out["peak_force"] = to_numpy(std::move(result.peak_force));
+  out["peak_motor_power"] = to_numpy(std::move(result.peak_motor_power));
+  out["motor_work"] = to_numpy(std::move(result.motor_work));
+  out["positive_work"] = to_numpy(std::move(result.positive_work));
+  out["efficiency"] = to_numpy(std::move(result.efficiency));
+  out["n_impulses"] = to_numpy(std::move(result.n_impulses));
   out["t_end"] = to_numpy(std::move(result.t_end));
   out["status"] = codes_to_numpy(std::move(result.status));
   out["steps"] = to_numpy(std::move(result.steps));
@@ -183,14 +189,14 @@ void bind_sweep(py::module_& m) {
         py::arg("n_frequency"), py::arg("n_phase"), py::arg("n_amplitude"), py::arg("n_cycles"),
         py::arg("n_robots") = 0, "Number of cases of a grid with lists of these lengths.");
   m.def("_sweep", &run_sweep_py, py::arg("frequency"), py::arg("phase"), py::arg("amplitude"), py::arg("cycles"),
-        py::arg("robots") = py::none(), py::arg("method") = "cvode", py::arg("threads") = py::none(),
+        py::arg("robots") = py::none(), py::arg("method") = "auto", py::arg("threads") = py::none(),
         py::arg("rtol") = py::none(), py::arg("atol") = py::none(), py::arg("progress") = py::none(),
         py::arg("first") = 0, py::arg("count") = py::none(),
         "Runs cases [first, first + count) of the grid frequency x phase x amplitude x cycles (x robots); "
         "order robot slowest ... phase fastest. Returns a dict of numpy columns. Use liftoff.sweep.");
   m.def("_min_amplitude", &min_amplitude_py, py::arg("frequency"), py::arg("phase"), py::arg("cycles"),
         py::arg("robot") = py::none(), py::arg("resolution") = 6.25e-6, py::arg("amplitude_max") = 0.0064,
-        py::arg("method") = "cvode", py::arg("threads") = py::none(), py::arg("rtol") = py::none(),
+        py::arg("method") = "auto", py::arg("threads") = py::none(), py::arg("rtol") = py::none(),
         py::arg("atol") = py::none(), py::arg("progress") = py::none(),
         "A_min [m] for cycles x phase x frequency (frequency fastest); NaN where amplitude_max does not "
         "lift off. Use liftoff.min_amplitude.");

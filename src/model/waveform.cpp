@@ -110,11 +110,16 @@ std::vector<Waveform::Stop> Waveform::stops() const {
   return out;
 }
 
-int Waveform::n_impulses() const {
+int Waveform::n_impulses() const { return int(impulse_times().size()); }
+
+std::vector<double> Waveform::impulse_times() const {
   const RoundOff threshold = round_off();
-  int n = (std::fabs(at(0.0, 0).v) > threshold.v) + (std::fabs(at(duration(), pieces() - 1).v) > threshold.v);
-  for (int i = 1; i < pieces(); ++i) n += jumps(i, threshold).v != 0.0;
-  return n;
+  std::vector<double> out;
+  if (std::fabs(at(0.0, 0).v) > threshold.v) out.push_back(0.0);
+  for (int i = 1; i < pieces(); ++i)
+    if (jumps(i, threshold).v != 0.0) out.push_back(piece_start(i));
+  if (std::fabs(at(duration(), pieces() - 1).v) > threshold.v) out.push_back(duration());
+  return out;
 }
 
 double Waveform::guard_interval(int piece) const {

@@ -93,6 +93,12 @@ void store_row(const JumpResult& r, std::size_t row, SweepResult& out) {
   out.peak_power[row] = r.peak_power;
   out.peak_power_lab[row] = r.peak_power_lab;
   out.work[row] = r.work;
+  out.peak_force[row] = r.peak_force;
+  out.peak_motor_power[row] = r.peak_motor_power;
+  out.motor_work[row] = r.motor_work;
+  out.positive_work[row] = r.positive_work;
+  out.efficiency[row] = r.efficiency;
+  out.n_impulses[row] = r.n_impulses;
   out.t_end[row] = r.t_end;
   out.status[row] = r.status;
   out.steps[row] = std::uint32_t(std::min<long>(r.stats.steps, std::numeric_limits<std::uint32_t>::max()));
@@ -198,9 +204,10 @@ int SweepOptions::worker_count() const {
 void SweepResult::reset(std::size_t first_index, std::size_t rows) {
   first = first_index;
   for (auto* c : {&h_max, &t_first_liftoff, &t_liftoff, &v_takeoff, &flight_time, &h_tof, &peak_power, &peak_power_lab, &work,
-                  &t_end})
+                  &peak_force, &peak_motor_power, &motor_work, &positive_work, &efficiency, &t_end})
     c->assign(rows, std::numeric_limits<double>::quiet_NaN());
   n_flights.assign(rows, 0);
+  n_impulses.assign(rows, 0);
   mode.assign(rows, Mode::none);
   status.assign(rows, Status::ok);
   steps.assign(rows, 0);
@@ -216,7 +223,10 @@ bool bitwise_equal(const SweepResult& a, const SweepResult& b) {
          same_bytes(a.t_liftoff, b.t_liftoff) && same_bytes(a.v_takeoff, b.v_takeoff) &&
          same_bytes(a.flight_time, b.flight_time) && same_bytes(a.h_tof, b.h_tof) &&
          same_bytes(a.peak_power, b.peak_power) && same_bytes(a.peak_power_lab, b.peak_power_lab) &&
-         same_bytes(a.work, b.work) && same_bytes(a.t_end, b.t_end) &&
+         same_bytes(a.work, b.work) && same_bytes(a.peak_force, b.peak_force) &&
+         same_bytes(a.peak_motor_power, b.peak_motor_power) && same_bytes(a.motor_work, b.motor_work) &&
+         same_bytes(a.positive_work, b.positive_work) && same_bytes(a.efficiency, b.efficiency) &&
+         same_bytes(a.n_impulses, b.n_impulses) && same_bytes(a.t_end, b.t_end) &&
          same_bytes(a.status, b.status) && same_bytes(a.steps, b.steps) && same_bytes(a.done, b.done) &&
          a.messages == b.messages;
 }

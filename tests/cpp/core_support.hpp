@@ -26,6 +26,7 @@ inline Actuation drive(double f, double phi, double amplitude = 0.004, double cy
 /// Tight CVODE settings used as the reference where the exact solver is not the subject.
 inline SolverOptions reference_options() {
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.rtol = 1e-13;
   o.atol = 1e-16;
   return o;

@@ -37,6 +37,7 @@ TEST_CASE("results converge as rtol shrinks", "[accuracy]") {
     double previous = 1.0;
     for (const double rtol : {1e-6, 1e-8, 1e-10}) {
       SolverOptions o;
+      o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
       o.rtol = rtol;
       o.atol = rtol * 1e-3;
       const JumpResult r = simulate(robot, act, o);
@@ -56,6 +57,7 @@ std::vector<double> grid_errors(const SolverOptions& options, int* mismatches, d
                                 double* worst_peak_power = nullptr) {
   const RobotParams robot;
   SolverOptions exact;
+  exact.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   exact.method = Method::exact;
   Simulator sim(options), ref(exact);
   JumpResult r, rr;
@@ -96,6 +98,7 @@ TEST_CASE("rtol = 1e-10: h_max within 1e-8 for 95% of cases, all within 1e-6", "
   // The worst cases are micro-hops (an apex of micrometres after a near-tangent lift-off) and
   // near-grazing contacts, which amplify state errors (see README, "Accuracy").
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.rtol = 1e-10;
   o.atol = 1e-13;
   int mismatches = 0;
@@ -116,6 +119,7 @@ TEST_CASE("rtol = 1e-10: h_max within 1e-8 for 95% of cases, all within 1e-6", "
 TEST_CASE("a reused simulator gives bit-identical results to fresh ones", "[reuse]") {
   const RobotParams robot;
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.trajectory = true;
   Simulator reused(o);
   JumpResult r;
@@ -183,6 +187,7 @@ TEST_CASE("JumpResult::clear restores every default and keeps the capacity", "[r
 TEST_CASE("the BDF + dense scheme agrees with Adams", "[accuracy]") {
   const RobotParams robot;
   SolverOptions bdf;
+  bdf.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   bdf.scheme = CvodeScheme::bdf_newton_dense;
   bdf.rtol = 1e-11;
   bdf.atol = 1e-14;

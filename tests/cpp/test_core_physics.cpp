@@ -40,6 +40,7 @@ TEST_CASE("a flight with the actuator running follows the closed form", "[physic
   const double f0 = robot.natural_frequency();
   const Actuation act = drive(0.72 * f0, M_PI / 2);
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.trajectory = true;
   o.sample_interval = 1e-4;
   const JumpResult r = simulate(robot, act, o);
@@ -144,6 +145,7 @@ TEST_CASE("lab-frame peak deformation power matches 4 pi^3 (m_a m_p/m) A^2 f^3 w
   const double A = 0.004, m = robot.mass();
   for (const double f : {5.0, 10.0, 20.0}) {
     SolverOptions o;
+    o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
     o.initial_state = State{0.05, 0.0};
     const JumpResult r = simulate(robot, drive(f, 0.3, A), o);
     const double expected = 4 * std::pow(M_PI, 3) * robot.m_a * robot.m_p / m * A * A * f * f * f;
@@ -161,6 +163,7 @@ TEST_CASE("peak_power (centre-of-mass frame) is 4 pi^3 (m_a m_p/m) A^2 f^3 for N
   const double mu = robot.m_a * robot.m_p / robot.mass(), f0 = robot.natural_frequency();
   for (const Method method : {Method::cvode, Method::exact}) {
     SolverOptions o;
+    o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
     o.method = method;
     for (const double ratio : {0.72, 1.0, 1.55}) {
       for (const double phi : {0.0, M_PI / 2, 1.5 * M_PI, 5.9}) {
@@ -194,6 +197,7 @@ TEST_CASE("work equals the integral of the external power over the stroke", "[ph
   for (const double ratio : {0.72, 1.5}) {
     const Actuation act = drive(ratio * f0, M_PI / 2);
     SolverOptions o;
+    o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
     o.trajectory = true;
     o.sample_interval = 2e-6;
     const JumpResult r = simulate(robot, act, o);
@@ -207,7 +211,8 @@ TEST_CASE("work equals the integral of the external power over the stroke", "[ph
 
 TEST_CASE("every lift-off and touchdown is located on x = 0 to atol", "[events]") {
   const RobotParams robot;
-  const SolverOptions o;
+  SolverOptions o;
+  o.method = Method::cvode;  // to atol: CVODE's event location
   Simulator sim(o);
   JumpResult r;
   int events = 0;

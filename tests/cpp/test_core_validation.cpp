@@ -20,6 +20,7 @@ std::string error_of(const std::function<void(RobotParams&, Actuation&, SolverOp
   RobotParams robot;
   Actuation act = test::drive(8.0, 1.0);
   SolverOptions options;
+  options.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   mutate(robot, act, options);
   try {
     simulate(robot, act, options);
@@ -111,6 +112,7 @@ TEST_CASE("valid extremes still run", "[validation]") {
 
 TEST_CASE("a step limit ends the case with its status, not an exception", "[validation]") {
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.max_steps = 10;
   const JumpResult r = simulate(RobotParams{}, test::drive(8.0, 1.0), o);
   CHECK(r.status == Status::step_limit);

@@ -48,6 +48,7 @@ TEST_CASE("CVODE's h_max error shrinks towards the exact solution as rtol shrink
   double previous = INFINITY;
   for (double rtol : {1e-7, 1e-9, 1e-11, 1e-13}) {
     SolverOptions o;
+    o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
     o.rtol = rtol;
     o.atol = rtol * 1e-3;
     Simulator cv(o);
@@ -82,6 +83,7 @@ TEST_CASE("bad input: the exact method validates and fails exactly as the CVODE 
   Actuation bad_cycles = drive(5.0, 0.0);
   bad_cycles.cycles = 0.0;
   SolverOptions bad_interval;
+  bad_interval.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   bad_interval.trajectory = true;
   bad_interval.sample_interval = 1e-12;
   struct Bad {

@@ -15,6 +15,7 @@ namespace liftoff::test {
 /// Options for the exact method.
 inline SolverOptions exact_options() {
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.method = Method::exact;
   return o;
 }
@@ -22,6 +23,7 @@ inline SolverOptions exact_options() {
 /// CVODE at the tolerance issue 3 compares against: rtol = 1e-11, atol = 1e-14.
 inline SolverOptions tight_cvode() {
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.rtol = 1e-11;
   o.atol = 1e-14;
   return o;

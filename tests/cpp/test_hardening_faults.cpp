@@ -140,6 +140,7 @@ TEST_CASE("faults: still on the ground at T + time_after_stop ends with time_lim
 TEST_CASE("faults: an absurd tolerance fails CVODE with the flag's name; the exact method ignores it",
           "[hardening][faults]") {
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.rtol = 1e-300;
   o.atol = 1e-300;
   for (const CvodeScheme scheme : {CvodeScheme::adams_fixed_point, CvodeScheme::bdf_newton_dense}) {
@@ -169,8 +170,10 @@ std::vector<OverflowRow> overflow_table() {
   huge_mass.m_p = 1e-300;
   stiff.k = 1e300;
   SolverOptions crushed;
+  crushed.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   crushed.initial_state = State{-1e305, 0.0};  // k x overflows: the first right-hand side is inf
   SolverOptions flung;
+  flung.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   flung.initial_state = State{0.01, -1e300};
   return {
       // A w^2 = 4e295 passes validation (A w^3 is finite) but the energy overflows at t = 0.
@@ -236,6 +239,7 @@ TEST_CASE("huge phases and cycle counts end in bounded time", "[hardening][fault
   RobotParams floating;
   floating.g = 1e-32;
   SolverOptions aloft;
+  aloft.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   aloft.initial_state = State{1.0, 0.0};
   for (const Method m : {Method::cvode, Method::exact}) {
     for (const Actuation& act : {test::drive(8.0, 1e17), test::drive(0.086, 0.3, 0.004, 1e30)}) {
@@ -255,6 +259,7 @@ TEST_CASE("a subnormal amplitude at an apex ends in bounded time", "[hardening][
   robot.g = 88473.6;
   robot.e = 1.2207031250000001e-05;
   SolverOptions options;
+  options.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   options.rtol = 0.00032768;
   options.atol = 3.2768e-06;
   options.max_steps = 5524;
@@ -279,6 +284,7 @@ TEST_CASE("faults in a sweep: step_limit rows beside ok rows", "[hardening][faul
   g.phase = {0.0, M_PI / 2};
   g.cycles = {1.0, 200.0};  // 200 cycles need ~6000 steps
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.max_steps = 2000;
   for (const Method m : kMethods) {
     INFO(method_name(m));
@@ -301,6 +307,7 @@ TEST_CASE("faults in a sweep: event_limit rows of an endlessly bouncing robot be
   g.cycles = {1.0, 200.0};
   g.robots = {RobotParams{}, bouncy()};
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.max_events = 60;
   for (const Method m : kMethods) {
     INFO(method_name(m));
@@ -325,6 +332,7 @@ TEST_CASE("faults in a sweep: a time_limit row beside ok rows", "[hardening][fau
   g.amplitude = {0.001, 0.004};
   g.robots = {RobotParams{}, undamped()};
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.time_after_stop = 0.01;
   for (const Method m : kMethods) {
     INFO(method_name(m));
@@ -343,8 +351,10 @@ TEST_CASE("faults in a sweep: CVODE failures keep their row and flag beside ok r
   g.frequency = {6.0, 8.0, 12.0, 16.0};
   g.phase = {0.0, 1.0, 2.0};
   g.robots = {RobotParams{}, heavy_gravity, RobotParams{}};
-  const SweepResult r = run_sweep(g, {}, {}, threads(3));
-  check_rows_match_standalone(g, r, {}, {});
+  SolverOptions cvode;
+  cvode.method = Method::cvode;
+  const SweepResult r = run_sweep(g, {}, cvode, threads(3));
+  check_rows_match_standalone(g, r, {}, cvode);
   for (std::size_t i = 0; i < r.size(); ++i) {
     INFO("row " << i);
     if (g.at(i).robot == 1) {
@@ -357,6 +367,7 @@ TEST_CASE("faults in a sweep: CVODE failures keep their row and flag beside ok r
   CHECK(r.messages.size() == 12);
   // An absurd tolerance fails every CVODE row with its flag, and the sweep still completes.
   SolverOptions absurd;
+  absurd.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   absurd.rtol = 1e-300;
   absurd.atol = 1e-300;
   Grid one;

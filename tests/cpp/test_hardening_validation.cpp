@@ -59,6 +59,7 @@ std::string case_refusal(Method method, const Mutation& mutate) {
   RobotParams robot;
   Actuation act = test::drive(8.0, 1.0);
   SolverOptions options;
+  options.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   options.method = method;
   mutate(robot, act, options);
   return refusal([&] { simulate(robot, act, options); });
@@ -171,6 +172,7 @@ TEST_CASE("hardening: damping c, integer limits, enums and the initial state are
 
 TEST_CASE("hardening: the Simulator constructor and Simulator::run refuse like simulate", "[hardening][validation]") {
   SolverOptions bad;
+  bad.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   bad.atol = -1.0;
   check_names(refusal([&] { Simulator sim(bad); }), "atol", -1.0);
   Simulator sim;
@@ -249,6 +251,7 @@ TEST_CASE("hardening: a Grid list that is empty or bad at index k names the list
   check_names(refusal([&] { run_sweep(small_grid(), bad); }), "m_p", 0.0);
   // Bad solver options, through the sweep.
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.max_events = -1;
   check_names(refusal([&] { run_sweep(small_grid(), {}, o); }), "max_events", -1);
 }
@@ -331,6 +334,7 @@ TEST_CASE("hardening: min_amplitude's arguments are refused by name and value", 
   r.k = kNaN;
   check_names(amin({8.0}, 0.0, 1.0, {}, r), "k", kNaN);
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.rtol = 2.0;
   check_names(amin({8.0}, 0.0, 1.0, {}, {}, o), "rtol", 2.0);
 }
@@ -374,13 +378,17 @@ TEST_CASE("hardening: valid extremes run with both methods and agree", "[hardeni
   c0.c = 0.0;
   heavy_damping.zeta = 2.0;  // overdamped
   SolverOptions short_wait;
+  short_wait.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   short_wait.time_after_stop = 0.5;
   SolverOptions endless_wait;
+  endless_wait.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   endless_wait.time_after_stop = 1e20;  // once failed CVODE's first step (now bounded)
   SolverOptions huge_limits;
+  huge_limits.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   huge_limits.max_steps = LONG_MAX;
   huge_limits.max_events = INT_MAX;
   SolverOptions coarse_trajectory;
+  coarse_trajectory.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   coarse_trajectory.trajectory = true;
   coarse_trajectory.sample_interval = 1e3;  // only the event rows
   const std::vector<Row> table = {

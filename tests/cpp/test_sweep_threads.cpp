@@ -149,6 +149,7 @@ TEST_CASE("an exception from the progress callback stops the sweep and reaches t
 TEST_CASE("a failing case keeps its row with its status and the sweep goes on", "[sweep][failure]") {
   const Grid grid = coarse_paper_grid(12, 6);
   liftoff::SolverOptions solver;
+  solver.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   solver.max_steps = 150;  // enough for short cases, too few for long ones
   liftoff::SweepOptions options;
   options.threads = 2;

@@ -23,6 +23,7 @@ namespace {
 
 SolverOptions cvode_tight() {
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.rtol = 1e-11;
   o.atol = 1e-14;
   return o;
@@ -129,6 +130,7 @@ TEST_CASE("a one-term harmonics is the sine: CVODE on it against the exact sine"
   const double f0 = robot.natural_frequency();
   Simulator cv(cvode_tight());
   SolverOptions exact;
+  exact.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   exact.method = Method::exact;
   Simulator ex(exact);
   int lifted = 0;
@@ -169,6 +171,7 @@ TEST_CASE("a fine spline of the sine approaches the sine (as n^-4)", "[waveform]
   const RobotParams robot;
   const double f0 = robot.natural_frequency();
   SolverOptions exact;
+  exact.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   exact.method = Method::exact;
   for (const Actuation& sine : {drive(0.72 * f0, M_PI / 2), drive(1.55 * f0, 1.5 * M_PI), drive(0.9 * f0, 0.0)}) {
     const JumpResult ref = simulate(robot, sine, exact);
@@ -227,6 +230,7 @@ TEST_CASE("in a flight with no contact the centre of mass is ballistic whatever 
 
 TEST_CASE("method auto: exact for the sine, CVODE for other waveforms; exact refuses them", "[waveform][method]") {
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.method = Method::automatic;
   const Actuation sine = drive(8.0, 1.0);
   CHECK(simulate(RobotParams{}, sine, o).method == Method::exact);
@@ -280,6 +284,7 @@ TEST_CASE("run_batch: robots x waveforms, each row the standalone case, bit-iden
   stiff.k = 9000.0;
   const std::vector<RobotParams> robots{RobotParams{}, stiff};
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.method = Method::automatic;
   SweepOptions one, two;
   one.threads = 1;
@@ -312,6 +317,7 @@ TEST_CASE("peak_power of a periodic waveform is searched over one period, howeve
   Harmonics many = h;
   many.cycles = 1e6;
   SolverOptions o;
+  o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.max_steps = 500;
   const JumpResult one = simulate(RobotParams{}, Waveform(h), o), lots = simulate(RobotParams{}, Waveform(many), o);
   CHECK(lots.status == Status::step_limit);

@@ -49,7 +49,7 @@ def test_trajectory_arrays_and_dataframe():
     np.testing.assert_allclose(tr.xA_dot, tr.v + tr.xa_dot, rtol=0, atol=1e-15)
     df = tr.to_pandas()
     assert isinstance(df, pd.DataFrame)
-    assert list(df.columns) == ["t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_def_lab", "p_ext", "on_ground"]
+    assert list(df.columns) == ["t", "x", "v", "x_a", "xa_dot", "xA_dot", "p_def", "p_def_lab", "p_ext", "f_motor", "p_motor", "on_ground"]
     # P_def in the centre-of-mass frame is the actuator's alone: mu x_a' x_a'' while it runs.
     w = 2 * math.pi * 0.72 * F0
     running = df.t.to_numpy() < 2 * math.pi / w

@@ -187,7 +187,7 @@ def test_read_sweep_refuses_an_incomplete_dataset(tmp_path):
                          chunk_size=50, progress=False)
     assert (report.total, report.parts, report.computed) == (240, 5, 5)
     manifest = read_manifest(out)
-    assert manifest["total"] == 240 and manifest["chunk_size"] == 50 and manifest["method"] == "cvode"
+    assert manifest["total"] == 240 and manifest["chunk_size"] == 50 and manifest["method"] == "auto"
     assert len(manifest["grid"]["frequency"]) == 12 and manifest["version"] == 2
     assert_identical(read_sweep(out), small_expected())
     (out / "part-00002.parquet").unlink()

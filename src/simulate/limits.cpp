@@ -1,0 +1,198 @@
+#include "liftoff/limits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+
+#include "liftoff/error.hpp"
+#include "model/check.hpp"
+
+namespace liftoff {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The extreme of g over [t0, t1] (g's values at the ends included) and the first time g exceeds
+// `limit`: samples `n` apart in time, each discrete local maximum polished by golden-section
+// search (to 1e-10 of the spacing, the value to about 1e-20 of its scale), and the first sample
+// above the limit bisected back to the crossing.
+struct Extreme {
+  double peak = -kInf, t_peak = kNaN, t_first = kNaN;
+};
+
+void scan(const std::function<double(double)>& g, double t0, double t1, int n, std::optional<double> limit,
+          Extreme& out) {
+  const double h = (t1 - t0) / n;
+  double prev2 = kNaN, prev = g(t0), t_prev = t0;
+  const auto take = [&](double t, double v) {
+    if (v > out.peak) {
+      out.peak = v;
+      out.t_peak = t;
+    }
+  };
+  const auto first_above = [&](double lo, double hi) {
+    // g(lo) <= limit < g(hi): bisect to the crossing.
+    for (int i = 0; i < 200 && hi - lo > 1e-15 * std::fmax(1.0, std::fabs(hi)); ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (g(mid) > *limit ? hi : lo) = mid;
+    }
+    return hi;
+  };
+  take(t0, prev);
+  if (limit && std::isnan(out.t_first) && prev > *limit) out.t_first = t0;
+  for (int i = 1; i <= n; ++i) {
+    const double t = i == n ? t1 : t0 + i * h, v = g(t);
+    take(t, v);
+    if (limit && std::isnan(out.t_first) && v > *limit) out.t_first = first_above(t_prev, t);
+    if (i >= 2 && prev >= prev2 && prev >= v) {
+      // A maximum in (t - 2h, t): golden-section search.
+      double a = t - 2.0 * h, b = t;
+      const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+      double c = b - r * (b - a), d = a + r * (b - a), gc = g(c), gd = g(d);
+      for (int k = 0; k < 60 && b - a > 1e-10 * h; ++k) {
+        if (gc > gd) {
+          b = d, d = c, gd = gc, c = b - r * (b - a), gc = g(c);
+        } else {
+          a = c, c = d, gc = gd, d = a + r * (b - a), gd = g(d);
+        }
+      }
+      take(c, gc);
+      take(d, gd);
+      // A narrow excursion above the limit between two samples: its crossing lies before the peak.
+      if (limit && std::isnan(out.t_first) && std::fmax(gc, gd) > *limit) out.t_first = first_above(t - 2.0 * h, gc > gd ? c : d);
+    }
+    prev2 = prev;
+    prev = v;
+    t_prev = t;
+  }
+}
+
+// The extreme of g over the waveform's pieces, each sampled from its own polynomial (the
+// one-sided limits at breakpoints), 64 samples per time scale and at least 64 per piece.
+Extreme waveform_extreme(const Waveform& w, std::optional<double> limit, const std::function<double(const Derivatives&)>& f) {
+  Extreme out;
+  const double scale = w.time_scale();
+  for (int i = 0; i < w.pieces(); ++i) {
+    const double t0 = w.piece_start(i), t1 = w.piece_start(i + 1);
+    const double samples = std::ceil(64.0 * (t1 - t0) / scale);
+    const int n = int(std::clamp(samples, 64.0, 1e7));
+    scan([&](double t) { return f(w.at(t, i)); }, t0, t1, n, limit, out);
+  }
+  return out;
+}
+
+LimitCheck make_check(const char* name, const Extreme& e, std::optional<double> limit, double sign = 1.0) {
+  LimitCheck c;
+  c.name = name;
+  c.peak = sign * e.peak;
+  c.t_peak = e.t_peak;
+  c.limit = limit;
+  c.broken = limit.has_value() && !std::isnan(e.t_first);
+  c.t_first = c.broken ? e.t_first : kNaN;
+  return c;
+}
+
+// F_m and P_m of a waveform with impulses are unbounded: the check breaks at the first one.
+void unbounded_at_impulses(const Waveform& w, LimitCheck& c) {
+  const std::vector<double> times = w.impulse_times();
+  if (times.empty()) return;
+  c.peak = kInf;
+  c.t_peak = times.front();
+  c.broken = c.limit.has_value();
+  c.t_first = c.broken ? times.front() : kNaN;
+}
+
+}  // namespace
+
+void ActuatorLimits::validate() const {
+  if (stroke) {
+    detail::require_finite("stroke.min", stroke->first);
+    detail::require_finite("stroke.max", stroke->second);
+    if (stroke->first > stroke->second) {
+      char requirement[80];
+      std::snprintf(requirement, sizeof requirement, "must not be above stroke.max = %.17g", stroke->second);
+      detail::fail_parameter("stroke.min", stroke->first, requirement);
+    }
+  }
+  const std::pair<const char*, const std::optional<double>*> maxima[] = {
+      {"max_speed", &max_speed}, {"max_acceleration", &max_acceleration}, {"max_force", &max_force}, {"max_power", &max_power}};
+  for (const auto& [name, value] : maxima) {
+    if (!*value) continue;
+    detail::require_nonnegative(name, **value);
+  }
+}
+
+bool LimitReport::ok() const {
+  return std::none_of(checks.begin(), checks.end(), [](const LimitCheck& c) { return c.broken; });
+}
+
+const LimitCheck* LimitReport::find(const std::string& name) const {
+  for (const LimitCheck& c : checks)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+LimitReport check_limits(const Waveform& waveform, const ActuatorLimits& limits) {
+  waveform.validate();
+  limits.validate();
+  LimitReport r;
+  const std::optional<double> lo = limits.stroke ? std::optional<double>(-limits.stroke->first) : std::nullopt;
+  const std::optional<double> hi = limits.stroke ? std::optional<double>(limits.stroke->second) : std::nullopt;
+  // The lowest x_a as the highest -x_a, against -x_min.
+  r.checks.push_back(make_check("stroke_min", waveform_extreme(waveform, lo, [](const Derivatives& d) { return -d.x; }), lo, -1.0));
+  if (r.checks.back().limit) r.checks.back().limit = limits.stroke->first;
+  r.checks.push_back(make_check("stroke_max", waveform_extreme(waveform, hi, [](const Derivatives& d) { return d.x; }), hi));
+  r.checks.push_back(make_check("speed", waveform_extreme(waveform, limits.max_speed, [](const Derivatives& d) { return std::fabs(d.v); }), limits.max_speed));
+  r.checks.push_back(make_check("acceleration", waveform_extreme(waveform, limits.max_acceleration, [](const Derivatives& d) { return std::fabs(d.a); }), limits.max_acceleration));
+  return r;
+}
+
+LimitReport check_limits(const RobotParams& robot, const Waveform& waveform, const ActuatorLimits& limits,
+                         const SolverOptions& options) {
+  LimitReport r = check_limits(waveform, limits);
+  robot.validate();
+  // The case to the stop, with its motor and rows T / 20000 apart for the first times.
+  SolverOptions o = options;
+  o.motor = true;
+  o.trajectory = true;
+  o.sample_interval = std::min(options.sample_interval, waveform.duration() / 20000.0);
+  o.time_after_stop = std::min(options.time_after_stop, o.sample_interval);
+  const JumpResult res = simulate(robot, waveform, o);
+  const Trajectory& tr = res.trajectory;
+  const double T = waveform.duration();
+  // The rows over (0, T): row 0 is the rest at 0-, and the stop's first row is T-.
+  const auto rows = [&](const std::function<double(std::size_t)>& g, std::optional<double> limit, Extreme& e) {
+    for (std::size_t i = 1; i < tr.size() && tr.t[i] <= T; ++i) {
+      const double v = g(i);
+      if (v > e.peak) {
+        e.peak = v;
+        e.t_peak = tr.t[i];
+      }
+      if (limit && std::isnan(e.t_first) && v > *limit) e.t_first = tr.t[i];
+      if (tr.t[i] == T) break;
+    }
+  };
+  // Force: the meter's supremum, its time and first crossing from the rows.
+  Extreme force;
+  rows([&](std::size_t i) { return std::fabs(tr.f_motor[i]); }, limits.max_force, force);
+  if (res.peak_force > force.peak) force.peak = res.peak_force;
+  if (limits.max_force && std::isnan(force.t_first) && force.peak > *limits.max_force) force.t_first = force.t_peak;
+  LimitCheck fc = make_check("force", force, limits.max_force);
+  unbounded_at_impulses(waveform, fc);
+  r.checks.push_back(fc);
+  // Power |P_m|: the meter's supremum of P_m, the rows for the regenerating side.
+  Extreme power;
+  rows([&](std::size_t i) { return std::fabs(tr.p_motor[i]); }, limits.max_power, power);
+  if (res.peak_motor_power > power.peak) power.peak = res.peak_motor_power;
+  if (limits.max_power && std::isnan(power.t_first) && power.peak > *limits.max_power) power.t_first = power.t_peak;
+  LimitCheck pc = make_check("power", power, limits.max_power);
+  unbounded_at_impulses(waveform, pc);
+  r.checks.push_back(pc);
+  return r;
+}
+
+}  // namespace liftoff
