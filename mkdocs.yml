@@ -28,6 +28,7 @@ nav:
   - The CVODE path: cvode.md
   - The exact method: exact.md
   - Waveforms: waveforms.md
+  - The motor and its limits: motor.md
   - Sweeps and the store: sweeps.md
   - Hardening: hardening.md
   - Performance: performance.md

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "liftoff/batch.hpp"
+#include "liftoff/limits.hpp"
 #include "liftoff/error.hpp"
 #include "liftoff/simulate.hpp"
 #include "liftoff/sweep.hpp"
@@ -116,6 +117,8 @@ void check_result(const JumpResult& r) {
   if (r.status != Status::ok && r.message.empty()) std::abort();
   if (r.n_flights != int(r.flights.size())) std::abort();
   if (r.events.empty() || r.events.front().kind != EventKind::start) std::abort();
+  // The motor: a peak is never negative, and the positive work never below zero (NaN allowed).
+  if (r.peak_force < 0.0 || r.positive_work < 0.0) std::abort();
 }
 
 // With LIFTOFF_FUZZ_VERBOSE set, prints each case (to read a reproducer: fuzz_simulate FILE).
@@ -237,6 +240,21 @@ void simulate_waveform(FuzzedDataProvider& in, const RobotParams& robot, SolverO
   try {
     const SweepResult r = run_batch(robot, {w, Waveform(make_actuation(in))}, o, s);
     if (r.size() != 2 || r.n_done != 2 || r.cancelled) std::abort();
+  } catch (const InvalidArgument&) {
+  }
+  // Actuator limits of any values (lo > hi, negative, NaN: refused by name), on the waveform alone
+  // and with the simulated motor.
+  ActuatorLimits limits;
+  if (in.ConsumeBool()) limits.stroke = std::make_pair(next_double(in, -0.004), next_double(in, 0.004));
+  if (in.ConsumeBool()) limits.max_speed = next_double(in, 1.0);
+  if (in.ConsumeBool()) limits.max_acceleration = next_double(in, 100.0);
+  if (in.ConsumeBool()) limits.max_force = next_double(in, 20.0);
+  if (in.ConsumeBool()) limits.max_power = next_double(in, 5.0);
+  try {
+    const LimitReport report = in.ConsumeBool() ? check_limits(w, limits) : check_limits(robot, w, limits, o);
+    if (report.checks.size() < 4) std::abort();
+    for (const LimitCheck& c : report.checks)
+      if (c.broken != (c.limit.has_value() && !std::isnan(c.t_first))) std::abort();
   } catch (const InvalidArgument&) {
   }
 }

@@ -21,13 +21,16 @@ from ._core import (
 )
 from .sweep import min_amplitude, sweep, sweep_chunks
 from .waveform import Waveform
+from .limits import ActuatorLimits, LimitReport, check_limits
 from .store import read_sweep, write_sweep
 from . import plots  # noqa: E402  (liftoff.plots: the paper's figures; matplotlib loads on first use)
 
 __all__ = [
+    "ActuatorLimits",
     "Event",
     "Flight",
     "InvalidArgument",
+    "LimitReport",
     "Result",
     "Robot",
     "SolverError",
@@ -35,6 +38,7 @@ __all__ = [
     "Trajectory",
     "Waveform",
     "__version__",
+    "check_limits",
     "min_amplitude",
     "natural_frequency",
     "read_sweep",

@@ -25,6 +25,7 @@ __all__ = [
     "power_panel",
     "shade_contact_states",
     "trajectories",
+    "waveform",
 ]
 
 MODE_COLOURS = {"none": "#999999", "single": "#d95f02", "stutter": "#1b6ac9", "multi": "#1b9e77"}
@@ -309,16 +310,20 @@ def amin_curves(df: pd.DataFrame, f0: Optional[float] = None, ax: Any = None, ro
 
 def case_figure(trajectory: Any, t_stop: Optional[float] = None, fig: Any = None, robot: Optional[Robot] = None,
                 title: Optional[str] = None):
-    """One case's trajectory: positions, velocities and powers against t, states shaded; returns the Figure."""
+    """One case's trajectory: positions, velocities, powers and the motor's force against t, states
+    shaded; returns the Figure."""
     traj = _trajectory_frame(trajectory)
-    fig = _new_figure(fig, figsize=(7.5, 7.0), layout="constrained")
-    axes = fig.subplots(3, 1, sharex=True)
-    t = traj["t"].to_numpy()
     rows = [
         ((("x", "$x$ (spring top)"), ("x_a", "$x_a$ (actuator)")), 1e3, "position [mm]"),
         ((("v", "$v = \\dot x$"), ("xA_dot", "$\\dot x_A$"), ("xa_dot", "$\\dot x_a$")), 1.0, "velocity [m/s]"),
-        ((("p_def", "$P_{def}$"), ("p_ext", "$P_{ext}$")), 1.0, "power [W]"),
+        ((("p_def", "$P_{def}$"), ("p_ext", "$P_{ext}$"), ("p_motor", "$P_m$ (motor)")), 1.0, "power [W]"),
+        ((("f_motor", "$F_m$ (motor force)"),), 1.0, "force [N]"),
     ]
+    rows = [(tuple(c for c in columns if c[0] in traj.columns), scale, label) for columns, scale, label in rows]
+    rows = [row for row in rows if row[0]]
+    fig = _new_figure(fig, figsize=(7.5, 2.3 * len(rows) + 0.1), layout="constrained")
+    axes = fig.subplots(len(rows), 1, sharex=True)
+    t = traj["t"].to_numpy()
     for ax, (columns, scale, label) in zip(axes, rows):
         shade_contact_states(ax, t, traj["x"].to_numpy(), robot)
         for name, text in columns:
@@ -333,3 +338,46 @@ def case_figure(trajectory: Any, t_stop: Optional[float] = None, fig: Any = None
     if title:
         fig.suptitle(title)
     return fig
+
+
+def waveform(result_or_waveform: Any, ax: Any = None, robot: Optional[Robot] = None):
+    """The actuation and what the motor delivers: x_a, F_m and P_m against t over [0, T] on three
+    stacked Axes (or the three given in ``ax``); returns them. A Waveform is simulated first (on
+    ``robot``, the paper's by default) for its force and power."""
+    from ._core import Result, Waveform
+
+    if isinstance(result_or_waveform, Waveform):
+        import liftoff
+
+        duration = result_or_waveform.duration
+        result = liftoff.simulate(waveform=result_or_waveform, robot=robot, trajectory=True,
+                                  sample_interval=duration / 2000, time_after_stop=duration / 2000)
+    elif isinstance(result_or_waveform, Result):
+        result = result_or_waveform
+    else:
+        raise TypeError(f"waveform(): give a Result or a Waveform, got {type(result_or_waveform).__name__}")
+    if result.trajectory is None:
+        raise ValueError("waveform(): the Result has no trajectory; simulate with trajectory=True")
+    traj = result.trajectory.to_pandas()
+    stop = next((e.t for e in result.events if e.kind == "actuator_stop"), float(traj["t"].iloc[-1]))
+    traj = traj[traj["t"] <= stop]
+    if ax is None:
+        fig = _new_figure(None, figsize=(7.0, 6.0), layout="constrained")
+        axes = fig.subplots(3, 1, sharex=True)
+    else:
+        axes = list(ax)
+        if len(axes) != 3:
+            raise ValueError(f"waveform(): ax must hold 3 Axes (x_a, F_m, P_m), got {len(axes)}")
+    t = traj["t"].to_numpy()
+    for axis, (column, scale, label, colour) in zip(axes, [("x_a", 1e3, "$x_a$ [mm]", "#1b6ac9"),
+                                                            ("f_motor", 1.0, "$F_m$ [N]", "#d95f02"),
+                                                            ("p_motor", 1.0, "$P_m$ [W]", "#1b9e77")]):
+        shade_contact_states(axis, t, traj["x"].to_numpy(), robot)
+        axis.plot(t, traj[column].to_numpy() * scale, color=colour, lw=1.2)
+        axis.axhline(0, color="k", lw=0.4)
+        axis.set_ylabel(label)
+    axes[0].set_title(f"peak force {result.peak_force:.3g} N, peak power {result.peak_motor_power:.3g} W, "
+                      f"positive work {result.positive_work:.3g} J, {result.n_impulses} impulses", fontsize=9)
+    axes[-1].set_xlabel("time $t$ [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    return axes

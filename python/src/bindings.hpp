@@ -42,6 +42,9 @@ SweepOptions sweep_options(std::optional<int> threads, py::object progress);
 /// Registers Waveform and _batch.
 void bind_waveform(py::module_& m);
 
+/// Registers _check_limits and _validate_limits.
+void bind_limits(py::module_& m);
+
 /// Builds SolverOptions from Python's optional tolerances; None keeps the defaults.
 SolverOptions solver_options(const std::string& method, std::optional<double> rtol, std::optional<double> atol);
 

@@ -13,4 +13,5 @@ PYBIND11_MODULE(_core, m) {
   liftoff::python::bind_core(m);
   liftoff::python::bind_sweep(m);
   liftoff::python::bind_waveform(m);
+  liftoff::python::bind_limits(m);
 }

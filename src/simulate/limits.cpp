@@ -72,14 +72,19 @@ void scan(const std::function<double(double)>& g, double t0, double t1, int n, s
 }
 
 // The extreme of g over the waveform's pieces, each sampled from its own polynomial (the
-// one-sided limits at breakpoints), 64 samples per time scale and at least 64 per piece.
+// one-sided limits at breakpoints).
 Extreme waveform_extreme(const Waveform& w, std::optional<double> limit, const std::function<double(const Derivatives&)>& f) {
   Extreme out;
   const double scale = w.time_scale();
-  for (int i = 0; i < w.pieces(); ++i) {
-    const double t0 = w.piece_start(i), t1 = w.piece_start(i + 1);
-    const double samples = std::ceil(64.0 * (t1 - t0) / scale);
-    const int n = int(std::clamp(samples, 64.0, 1e7));
+  // A periodic waveform takes all its values within its first period: its extremes and first
+  // crossings lie there, however many cycles it runs.
+  const double end = std::fmin(w.duration(), w.period());
+  for (int i = 0; i < w.pieces() && w.piece_start(i) < end; ++i) {
+    const double t0 = w.piece_start(i), t1 = std::fmin(w.piece_start(i + 1), end);
+    // A polynomial piece (degree <= 5) has at most four extrema of each quantity: 64 samples
+    // separate them. A periodic family's one period holds 64 per period of its fastest term.
+    const double samples = std::isfinite(w.period()) ? std::ceil(64.0 * (t1 - t0) / scale) : 64.0;
+    const int n = int(std::clamp(samples, 64.0, 1e5));
     scan([&](double t) { return f(w.at(t, i)); }, t0, t1, n, limit, out);
   }
   return out;

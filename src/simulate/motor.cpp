@@ -11,7 +11,8 @@ namespace {
 
 constexpr int kMaxOrder = 16;
 // Subintervals per stretch beyond which the meter gives up (NaN works): about 1e6 periods of
-// the stretch's fastest rate, far past what max_steps lets either solver integrate.
+// the stretch's fastest rate, far past what max_steps lets either solver integrate (its budget
+// of evaluations, a multiple of max_steps, usually ends it sooner).
 constexpr double kMaxSubintervals = 1e6;
 
 // Gauss-Lobatto rules for n = 2..kMaxOrder points on [-1, 1]: the two ends and the n - 2 roots
@@ -80,7 +81,10 @@ inline bool opposite(double a, double b) { return (a > 0.0 && b < 0.0) || (a < 0
 
 }  // namespace
 
-MotorMeter::MotorMeter(const Model& M, double rel_tol) : M_(M), mu_(M.m_a * M.m_p / M.m), tol_(rel_tol) {
+MotorMeter::MotorMeter(const Model& M, double rel_tol, long budget)
+    // A tolerance below round-off would only add points (and, for an absurd CVODE rtol such as
+    // 1e-200, billions of them).
+    : M_(M), mu_(M.m_a * M.m_p / M.m), tol_(std::fmax(rel_tol, 1e-17)), budget_(budget) {
   // P_m = F_m x_a': x_a' varies at the waveform's fastest rate, F_m on the ground also at the
   // spring's (its poles' modulus, the faster pole when overdamped), so their product at the sum.
   const double w_wave = M.wave ? 2.0 * M_PI / M.wave->time_scale() : M.w;
@@ -256,6 +260,10 @@ void MotorMeter::integrate(double t0, double t1, bool ground, FunctionRef point)
     return;
   }
   const int n_sub = std::max(1, int(subs));
+  if (evaluations_ + double(n_sub) * kMaxOrder > double(budget_)) {
+    work_ = positive_ = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   const double h = (t1 - t0) / n_sub, zh = h * rate;
   int order = 3;  // at least one interior point
   while (order < kMaxOrder && z[order] < zh) ++order;

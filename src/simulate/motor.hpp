@@ -26,8 +26,9 @@ struct MotorPoint {
 /// Accumulates the motor's peaks and work over one case.
 class MotorMeter {
  public:
-  /// For one case; `rel_tol` is the quadrature's target relative error per stretch.
-  MotorMeter(const Model& M, double rel_tol);
+  /// For one case; `rel_tol` is the quadrature's target relative error per stretch, `budget`
+  /// the most evaluations it may take (beyond them the works are NaN: never a hang).
+  MotorMeter(const Model& M, double rel_tol, long budget);
 
   /// F_m and P_m at t on the ground or in the air while the actuator runs, given the rod's state
   /// and x_a's derivatives there (the state is not used in the air, where F_m = mu x_a'').
@@ -89,7 +90,7 @@ class MotorMeter {
   double peak_force_ = 0.0, peak_power_ = -HUGE_VAL;
   double work_ = 0.0, positive_ = 0.0;
   bool any_ = false;
-  long evaluations_ = 0;
+  long evaluations_ = 0, budget_;
   MotorPoint last_{};          // the last stretch's end
   bool last_ground_ = false, chained_ = false;
   int chain_piece_ = 0;

@@ -6,7 +6,7 @@
 namespace liftoff::detail {
 
 Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult& out, double motor_tol)
-    : model_(model), out_(out), motor_(model, motor_tol), motor_on_(options.motor),
+    : model_(model), out_(out), motor_(model, motor_tol, 64 * options.max_steps + 100000), motor_on_(options.motor),
       sampling_(options.trajectory), dt_(options.sample_interval),
       sample_end_(model.T + options.time_after_stop) {
   out_.clear();

@@ -13,7 +13,8 @@ namespace liftoff::detail {
 class Recorder {
  public:
   /// Clears `out` (keeping its capacity) and prepares to record one case; `motor_tol` is the
-  /// motor quadrature's relative error per stretch (MotorMeter).
+  /// motor quadrature's relative error per stretch (MotorMeter), which may take up to 64
+  /// evaluations per allowed step.
   Recorder(const Model& model, const SolverOptions& options, JumpResult& out, double motor_tol);
 
   /// True when trajectory rows are recorded.
