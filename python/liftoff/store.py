@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .sweep import RESULT_COLUMNS, ArrayLike, _arguments, _frame, _Progress, _threads
+from .sweep import RESULT_COLUMNS, ArrayLike, _arguments, _frame, _Progress, _robots, _threads, _waveforms
 
 __all__ = [
     "DEFAULT_CHUNK",
@@ -94,22 +94,91 @@ def _robot_record(robot: Any) -> dict:
     return {name: float(getattr(robot, name)) for name in ("m_a", "m_p", "k", "zeta", "c", "g", "e")}
 
 
-def _manifest(args: dict, method: str, rtol: Optional[float], atol: Optional[float], chunk_size: int,
-              total: int) -> dict:
+class _GridCases:
+    """A sweep of the sine over frequency x phase x amplitude x cycles (x robots)."""
+
+    def __init__(self, frequency, phase, amplitude, cycles, robot) -> None:
+        self.args = _arguments(frequency, phase, amplitude, cycles, robot)
+        self.robots = self.args["robots"]
+        self.multi_robot = self.robots is not None and len(self.robots) > 1
+        self.total = _core.grid_size(len(self.args["frequency"]), len(self.args["phase"]), len(self.args["amplitude"]),
+                                     len(self.args["cycles"]), len(self.robots or []))
+        self.inputs = ("frequency", "phase", "amplitude", "cycles")
+
+    def record(self) -> dict:
+        return {"grid": {name: [float(v) for v in self.args[name]] for name in self.inputs}, "waveforms": None}
+
+    def validate(self, **solver) -> None:
+        _core._sweep(**self.args, first=0, count=0, **solver)
+
+    def compute(self, first: int, count: int, **solver) -> pd.DataFrame:
+        columns = _core._sweep(**self.args, first=first, count=count, **solver)
+        if columns["cancelled"] or not np.all(columns["done"]):
+            raise KeyboardInterrupt  # never write a part with cases missing
+        return _frame(columns, self.multi_robot)
+
+
+class _WaveformCases:
+    """A sweep of waveforms x robots (robot slowest), as liftoff.sweep(waveform=...)."""
+
+    def __init__(self, waveform, robot) -> None:
+        self.waves = _waveforms(waveform)
+        self.robots = _robots(robot)
+        self.multi_robot = self.robots is not None and len(self.robots) > 1
+        self.total = len(self.waves) * (len(self.robots) if self.robots else 1)
+        self.inputs = ("waveform",)
+
+    def record(self) -> dict:
+        return {"grid": None, "waveforms": [w.to_dict() for w in self.waves]}
+
+    def validate(self, **solver) -> None:
+        self.compute(0, 1, **solver)  # its first case: the waveforms are valid once built
+
+    def compute(self, first: int, count: int, progress=None, **solver) -> pd.DataFrame:
+        # The range may span several robots: one batch per robot's run of waveforms, with the
+        # waveform and robot columns and the messages' keys made the sweep's own.
+        n = len(self.waves)
+        robots = self.robots or [None]
+        pieces, messages, done = [], {}, 0
+        for case in range(first, first + count):
+            if case == first or case % n == 0:
+                r, a = divmod(case, n)
+                b = min(n, a + first + count - case)
+                columns = _core._batch(self.waves[a:b], robots=None if robots[r] is None else [robots[r]],
+                                       progress=None if progress is None else _offset(progress, done, count), **solver)
+                columns["waveform"] = columns["waveform"] + a
+                columns["robot"] = np.full(b - a, r, dtype=np.int32)
+                messages.update({case + int(k): v for k, v in columns["messages"].items()})
+                if columns["cancelled"]:
+                    raise KeyboardInterrupt  # never write a part with cases missing
+                pieces.append(columns)
+                done += b - a
+        merged = {name: np.concatenate([p[name] for p in pieces]) for name in pieces[0]
+                  if isinstance(pieces[0][name], np.ndarray)}
+        merged.update(first=first, messages=messages, cancelled=False)
+        return _frame(merged, self.multi_robot, inputs=self.inputs)
+
+
+def _offset(progress: Callable, done: int, total: int) -> Callable:
+    """A batch's progress callback as part of a range of `total` cases, `done` of them before it."""
+    return lambda count, _: progress(done + count, total)
+
+
+def _manifest(cases: Any, method: str, rtol: Optional[float], atol: Optional[float], chunk_size: int) -> dict:
     """The manifest of a sweep: everything that decides its rows, plus the chunking."""
-    robots = args["robots"]
+    robots = cases.robots
     return {
         "format": FORMAT,
         "version": FORMAT_VERSION,
-        "grid": {name: [float(v) for v in args[name]] for name in ("frequency", "phase", "amplitude", "cycles")},
+        **cases.record(),
         "robots": None if robots is None else [_robot_record(r) for r in robots],
         "method": str(method),
         "rtol": None if rtol is None else float(rtol),
         "atol": None if atol is None else float(atol),
         "chunk_size": int(chunk_size),
-        "total": int(total),
-        "parts": -(-int(total) // int(chunk_size)),
-        "columns": _columns(robots is not None and len(robots) > 1),
+        "total": int(cases.total),
+        "parts": -(-int(cases.total) // int(chunk_size)),
+        "columns": _columns(cases.multi_robot, cases.inputs),
     }
 
 
@@ -119,9 +188,8 @@ def _digest(manifest: dict) -> str:
     return hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:32]
 
 
-def _columns(multi_robot: bool) -> list:
-    inputs = ["frequency", "phase", "amplitude", "cycles"] + (["robot"] if multi_robot else [])
-    return inputs + list(RESULT_COLUMNS)
+def _columns(multi_robot: bool, inputs: tuple = ("frequency", "phase", "amplitude", "cycles")) -> list:
+    return list(inputs) + (["robot"] if multi_robot else []) + list(RESULT_COLUMNS)
 
 
 def _differences(found: dict, wanted: dict) -> list:
@@ -143,6 +211,8 @@ def _differences(found: dict, wanted: dict) -> list:
                 derived.append(key)
             elif key == "robots":
                 out.append("robot")
+            elif key == "waveforms" and isinstance(a, list) and isinstance(b, list):
+                out.append(f"waveforms: {len(a)} there, {len(b)} asked" if len(a) != len(b) else "waveforms: other values")
             else:
                 out.append(f"{key}: {a!r} there, {b!r} asked")
     return out or derived
@@ -318,8 +388,8 @@ def _prepare_fresh(directory: Path, manifest: dict) -> None:
 
 def write_sweep(
     path: PathLike,
-    frequency: ArrayLike,
-    phase: ArrayLike,
+    frequency: Optional[ArrayLike] = None,
+    phase: Optional[ArrayLike] = None,
     amplitude: ArrayLike = 0.004,
     cycles: ArrayLike = 1,
     robot: Any = None,
@@ -330,21 +400,30 @@ def write_sweep(
     atol: Optional[float] = None,
     chunk_size: Optional[int] = None,
     resume: bool = False,
+    waveform: Any = None,
 ) -> WriteReport:
     """Runs a sweep (arguments as liftoff.sweep) into the Parquet dataset directory `path`.
 
-    Each chunk of `chunk_size` cases (default DEFAULT_CHUNK, or on resume the dataset's) is written
-    as one part file as soon as it finishes, atomically. Without `resume`, an earlier sweep at
-    `path` is replaced. With `resume`, the sweep at `path` must be this one (else DatasetMismatch,
-    naming what differs); its complete parts are kept and the others computed. A missing `path`
-    simply starts. Memory stays bounded by one chunk. Read the result with read_sweep.
+    The sweep is the sine's grid (frequency and phase given) or a list of waveforms (``waveform``,
+    each run on every robot, robot slowest, as liftoff.sweep(waveform=...)). Each chunk of
+    `chunk_size` cases (default DEFAULT_CHUNK, or on resume the dataset's) is written as one part
+    file as soon as it finishes, atomically. Without `resume`, an earlier sweep at `path` is
+    replaced. With `resume`, the sweep at `path` must be this one (else DatasetMismatch, naming
+    what differs); its complete parts are kept and the others computed. A missing `path` simply
+    starts. Memory stays bounded by one chunk. Read the result with read_sweep.
     """
+    if waveform is not None:
+        if frequency is not None or phase is not None:
+            raise TypeError("write_sweep(): give frequency and phase (a sine grid) or waveform, not both")
+        cases: Any = _WaveformCases(waveform, robot)
+    else:
+        if frequency is None or phase is None:
+            raise TypeError("write_sweep(): give frequency and phase (a sine grid), or waveform")
+        cases = _GridCases(frequency, phase, amplitude, cycles, robot)
     directory = Path(path)
-    args = _arguments(frequency, phase, amplitude, cycles, robot)
-    robots = args["robots"]
-    total = _core.grid_size(len(args["frequency"]), len(args["phase"]), len(args["amplitude"]),
-                            len(args["cycles"]), len(robots or []))
+    total = cases.total
     threads = _threads(threads)
+    solver = dict(method=method, threads=threads, rtol=rtol, atol=atol)
     existing = None
     if resume and directory.exists():
         if not directory.is_dir():
@@ -357,7 +436,7 @@ def write_sweep(
         chunk_size = existing["chunk_size"] if existing is not None else DEFAULT_CHUNK
     if int(chunk_size) <= 0:
         raise ValueError(f"chunk_size = {chunk_size}: must be positive")
-    manifest = _manifest(args, method, rtol, atol, int(chunk_size), total)
+    manifest = _manifest(cases, method, rtol, atol, int(chunk_size))
     if existing is not None:
         differences = _differences(existing, manifest)
         if differences:
@@ -369,24 +448,20 @@ def write_sweep(
         manifest["liftoff_version"] = _core.__version__
         if total > 0:
             # Validates the arguments (method, tolerances, values) before anything on disk changes.
-            _core._sweep(**args, method=method, threads=threads, rtol=rtol, atol=atol, first=0, count=0)
+            cases.validate(**solver)
         _prepare_fresh(directory, manifest)
         complete, broken = [], {}
     digest = _digest(manifest)
     done = set(complete)
     todo = [i for i in range(manifest["parts"]) if i not in done]
-    multi_robot = robots is not None and len(robots) > 1
     bar = _Progress(progress, total, "sweep")
     finished = sum(_part_range(manifest, i)[1] for i in done)
     try:
         for index in todo:
             first, count = _part_range(manifest, index)
             bar.offset = finished
-            columns = _core._sweep(**args, method=method, threads=threads, rtol=rtol, atol=atol,
-                                   progress=bar.callback(), first=first, count=count)
-            if columns["cancelled"] or not np.all(columns["done"]):
-                raise KeyboardInterrupt  # never write a part with cases missing
-            _write_part(directory, manifest, digest, index, _frame(columns, multi_robot))
+            frame = cases.compute(first, count, progress=bar.callback(), **solver)
+            _write_part(directory, manifest, digest, index, frame)
             finished += count
     finally:
         bar.close()

@@ -215,3 +215,29 @@ def test_a_new_run_replaces_an_old_dataset_and_robots_round_trip(tmp_path):
     assert list(read_sweep(out, columns=["h_max"]).columns) == ["h_max"]
     with pytest.raises(ValueError, match="robot"):
         write_sweep(out, [8.0, 12.0], [0.0, 1.5, 3.0], robot=robots[:1], resume=True, progress=False)
+
+
+def test_waveform_sweeps_go_through_the_store_and_resume(tmp_path):
+    # Waveforms x robots (robot slowest), in parts that span the robots' boundary: read back equal
+    # to liftoff.sweep bit for bit, a lost part recomputed on resume, another list refused.
+    from liftoff import Waveform
+
+    waves = [Waveform.sine(0.004, f, phase=1.0) for f in (8.0, 10.0, 12.0)]
+    waves.append(Waveform.harmonics(9.0, [0.004, 0.001], [1.57, 0.0]))
+    robots = [liftoff.Robot(), liftoff.Robot(k=4000.0)]
+    out = tmp_path / "waves.parquet"
+    report = write_sweep(out, waveform=waves, robot=robots, chunk_size=3, progress=False, threads=2)
+    assert (report.total, report.parts, report.computed) == (8, 3, 3)
+    expected = liftoff.sweep(waveform=waves, robot=robots, progress=False, threads=1)
+    pd.testing.assert_frame_equal(read_sweep(out), expected, check_exact=True)
+    assert read_manifest(out)["waveforms"][3] == waves[3].to_dict()
+    (out / "part-00001.parquet").unlink()
+    again = write_sweep(out, waveform=waves, robot=robots, progress=False, resume=True)
+    assert (again.computed, again.skipped) == (1, 2)
+    pd.testing.assert_frame_equal(read_sweep(out), expected, check_exact=True)
+    with pytest.raises(liftoff.store.DatasetMismatch, match="waveforms: 4 there, 2 asked"):
+        write_sweep(out, waveform=waves[:2], robot=robots, progress=False, resume=True)
+    with pytest.raises(TypeError, match="not both"):
+        write_sweep(out, [8.0], [0.0], waveform=waves)
+    with pytest.raises(TypeError, match="or waveform"):
+        write_sweep(out, [8.0])
