@@ -29,6 +29,7 @@ struct Config {
   bool schemes = true;
   bool amin = true;
   bool waveforms = true;
+  bool motor = true;
   std::vector<liftoff::Method> methods = {liftoff::Method::cvode, liftoff::Method::exact};
 };
 
@@ -64,6 +65,7 @@ void print_help() {
       "  --no-schemes    skip the single-thread CVODE Adams vs BDF comparison\n"
       "  --no-amin       skip the min_amplitude part\n"
       "  --no-waveforms  skip the waveform grids (run_batch) and the batch overhead\n"
+      "  --no-motor      skip the motor meter's cost (SolverOptions::motor on against off)\n"
       "  --quick         a 28 x 15 grid, 12 A_min frequencies and one repeat (a smoke test)\n"
       "  --json FILE     also write the results as JSON to FILE\n"
       "  --help          this text\n"
@@ -110,6 +112,8 @@ Config parse(int argc, char** argv) {
       c.amin = false;
     } else if (a == "--no-waveforms") {
       c.waveforms = false;
+    } else if (a == "--no-motor") {
+      c.motor = false;
     } else if (a == "--method") {
       const std::string m = value();
       if (m == "cvode") c.methods = {liftoff::Method::cvode};
@@ -208,6 +212,7 @@ void bench_schemes(const Config& cfg, std::vector<Run>& runs) {
   double adams = 0.0;
   for (auto scheme : {liftoff::CvodeScheme::adams_fixed_point, liftoff::CvodeScheme::bdf_newton_dense}) {
     liftoff::SolverOptions solver;
+    solver.method = liftoff::Method::cvode;
     solver.scheme = scheme;
     Run r = time_sweep(grid, solver, 1, cfg.repeat, out);
     r.section = "cvode_schemes";
@@ -359,6 +364,47 @@ void bench_waveforms(const Config& cfg, std::vector<Run>& runs) {
   }
 }
 
+// The motor meter's cost: the paper grid on one Simulator with SolverOptions::motor off and on,
+// side by side, with the meter's evaluations per case (its results are in every other row).
+void bench_motor(const Config& cfg, std::vector<Run>& runs) {
+  const liftoff::Grid grid = paper_grid(cfg.quick);
+  for (const liftoff::Method method : cfg.methods) {
+    double off_s = 0.0;
+    for (const bool motor : {false, true}) {
+      liftoff::SolverOptions solver;
+      solver.method = method;
+      solver.motor = motor;
+      liftoff::Simulator sim(solver);
+      liftoff::JumpResult r;
+      Run run;
+      run.section = "motor";
+      run.method = method_name(method);
+      run.scheme = motor ? "motor on" : "motor off";
+      run.cases = grid.size();
+      run.best_s = 1e300;
+      double evals = 0.0, steps = 0.0;
+      for (int k = 0; k < cfg.repeat; ++k) {
+        evals = steps = 0.0;
+        const auto t0 = clock_type::now();
+        for (std::size_t i = 0; i < grid.size(); ++i) {
+          const liftoff::GridCase c = grid.at(i);
+          sim.run(liftoff::RobotParams{}, c.actuation, r);
+          evals += double(r.stats.motor_evals);
+          steps += double(r.stats.steps);
+        }
+        run.best_s = std::min(run.best_s, seconds_since(t0));
+      }
+      run.steps_per_case = steps / double(run.cases);
+      if (!motor) off_s = run.best_s;
+      run.speedup = run.best_s / off_s;  // here: the time relative to the meter off
+      std::printf("  %-6s %-10s %9.4f s %8.2f us/case %7.1f steps/case %7.1f meter evaluations/case  x%5.2f off's time\n",
+                  run.method.c_str(), run.scheme.c_str(), run.best_s, 1e6 * run.best_s / double(run.cases),
+                  run.steps_per_case, evals / double(run.cases), run.speedup);
+      runs.push_back(run);
+    }
+  }
+}
+
 // A batch of 100 exact sine cases through run_batch against the same cases in a plain loop over
 // one Simulator: the batch's own cost (validation, the pool, the result columns) per batch.
 void bench_batch_overhead(const Config& cfg, std::vector<Run>& runs) {
@@ -457,6 +503,10 @@ int main(int argc, char** argv) {
       bench_waveforms(cfg, runs);
       std::printf("\nbatch overhead: 100 exact cases\n");
       bench_batch_overhead(cfg, runs);
+    }
+    if (cfg.motor) {
+      std::printf("\nthe motor meter, 1 thread: SolverOptions::motor off and on (the default)\n");
+      bench_motor(cfg, runs);
     }
     if (cfg.amin) {
       std::printf("\nmin_amplitude: phi = pi/2, N = 1, resolution 6.25 um, amplitude_max 6.4 mm\n");
