@@ -151,6 +151,12 @@ class Trajectory:
     def p_ext(self) -> npt.NDArray[np.float64]:
         """Power of the external forces, F_ext v_cm [W]."""
     @property
+    def f_motor(self) -> npt.NDArray[np.float64]:
+        """Motor force on the actuator mass, F_m = m_a (x'' + x_a'' + g) [N]."""
+    @property
+    def p_motor(self) -> npt.NDArray[np.float64]:
+        """Motor power, P_m = F_m x_a' [W]."""
+    @property
     def on_ground(self) -> npt.NDArray[np.bool_]:
         """True on the ground, False airborne."""
     def __len__(self) -> int: ...
@@ -185,6 +191,18 @@ class Result:
     """The same maximum for P_def with lab-frame velocities, x_p = x, x_A = x + x_a [W]."""
     work: float
     """Work of spring, damper and gravity on the centre of mass over 0 <= t <= T [J]."""
+    peak_force: float
+    """Sup of |F_m| over 0 < t < T, the motor's force on the actuator mass, impulses left out [N]."""
+    peak_motor_power: float
+    """Sup of P_m = F_m x_a' over 0 < t < T [W]."""
+    motor_work: float
+    """The motor's work over (0, T), impulses included [J]; NaN if the stroke did not finish."""
+    positive_work: float
+    """The motor's positive work (no regeneration), impulses included [J]."""
+    efficiency: float
+    """m g h_max / positive_work (0 without lift-off) [-]."""
+    n_impulses: int
+    """Number of jumps of x_a' (at the start, the stop and breakpoints)."""
     t_end: float
     """Time the case ended [s]."""
     status: str
@@ -198,7 +216,7 @@ class Result:
     """Every Event, in order."""
     stats: dict[str, int]
     """Integrator work as a dict: steps (closed-form evaluations for the exact method),
-    rhs_evals, root_evals and restarts."""
+    rhs_evals, root_evals, restarts and motor_evals (the motor meter's evaluations)."""
     trajectory: Optional[Trajectory]
     """The sampled Trajectory, or None unless simulate(..., trajectory=True)."""
     method: str
@@ -235,7 +253,7 @@ def simulate(
     amplitude: float = 0.004,
     cycles: float = 1.0,
     robot: Optional[Robot] = None,
-    method: str = "cvode",
+    method: str = "auto",
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     trajectory: bool = False,
@@ -265,7 +283,7 @@ def _sweep(
     amplitude: Sequence[float],
     cycles: Sequence[float],
     robots: Optional[Sequence[Robot]] = None,
-    method: str = "cvode",
+    method: str = "auto",
     threads: Optional[int] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
@@ -289,9 +307,26 @@ def _min_amplitude(
     robot: Optional[Robot] = None,
     resolution: float = 6.25e-6,
     amplitude_max: float = 0.0064,
-    method: str = "cvode",
+    method: str = "auto",
     threads: Optional[int] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     progress: Optional[Callable[[int, int], None]] = None,
 ) -> dict[str, Any]: ...
+def _validate_limits(
+    stroke: Optional[tuple[float, float]],
+    max_speed: Optional[float],
+    max_acceleration: Optional[float],
+    max_force: Optional[float],
+    max_power: Optional[float],
+) -> None: ...
+def _check_limits(
+    waveform: Waveform,
+    robot: Optional[Robot],
+    method: str,
+    stroke: Optional[tuple[float, float]],
+    max_speed: Optional[float],
+    max_acceleration: Optional[float],
+    max_force: Optional[float],
+    max_power: Optional[float],
+) -> list[dict[str, Any]]: ...
