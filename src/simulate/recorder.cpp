@@ -1,12 +1,21 @@
 #include "simulate/recorder.hpp"
 
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace liftoff::detail {
 
+namespace {
+// The meter's evaluations: 64 per allowed step and 1e5 more, saturating (max_steps may be huge).
+long motor_budget(long max_steps) {
+  constexpr long kMax = std::numeric_limits<long>::max();
+  return max_steps > (kMax - 100000) / 64 ? kMax : 64 * max_steps + 100000;
+}
+}  // namespace
+
 Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult& out, double motor_tol)
-    : model_(model), out_(out), motor_(model, motor_tol, 64 * options.max_steps + 100000), motor_on_(options.motor),
+    : model_(model), out_(out), motor_(model, motor_tol, motor_budget(options.max_steps)), motor_on_(options.motor),
       sampling_(options.trajectory), dt_(options.sample_interval),
       sample_end_(model.T + options.time_after_stop) {
   out_.clear();
