@@ -181,22 +181,20 @@ LimitReport check_limits(const RobotParams& robot, const Waveform& waveform, con
       if (tr.t[i] == T) break;
     }
   };
-  // Force: the meter's supremum, its time and first crossing from the rows.
-  Extreme force;
-  rows([&](std::size_t i) { return std::fabs(tr.f_motor[i]); }, limits.max_force, force);
-  if (res.peak_force > force.peak) force.peak = res.peak_force;
-  if (limits.max_force && std::isnan(force.t_first) && force.peak > *limits.max_force) force.t_first = force.t_peak;
-  LimitCheck fc = make_check("force", force, limits.max_force);
-  unbounded_at_impulses(waveform, fc);
-  r.checks.push_back(fc);
-  // Power |P_m|: the meter's supremum of P_m, the rows for the regenerating side.
-  Extreme power;
-  rows([&](std::size_t i) { return std::fabs(tr.p_motor[i]); }, limits.max_power, power);
-  if (res.peak_motor_power > power.peak) power.peak = res.peak_motor_power;
-  if (limits.max_power && std::isnan(power.t_first) && power.peak > *limits.max_power) power.t_first = power.t_peak;
-  LimitCheck pc = make_check("power", power, limits.max_power);
-  unbounded_at_impulses(waveform, pc);
-  r.checks.push_back(pc);
+  // Each from the rows (its time and first crossing), its supremum from the meter where the
+  // rows can only approach it (|F_m|; P_m's positive side, the rows giving the regenerating one).
+  const auto motor_check = [&](const char* name, const std::vector<double>& column, double meter_peak,
+                               std::optional<double> limit) {
+    Extreme e;
+    rows([&](std::size_t i) { return std::fabs(column[i]); }, limit, e);
+    if (meter_peak > e.peak) e.peak = meter_peak;
+    if (limit && std::isnan(e.t_first) && e.peak > *limit) e.t_first = e.t_peak;
+    LimitCheck c = make_check(name, e, limit);
+    unbounded_at_impulses(waveform, c);
+    r.checks.push_back(c);
+  };
+  motor_check("force", tr.f_motor, res.peak_force, limits.max_force);
+  motor_check("power", tr.p_motor, res.peak_motor_power, limits.max_power);
   return r;
 }
 
