@@ -44,6 +44,7 @@ add_library(liftoff_core
   src/exact/exact_wave.cpp
   src/exact/exact_wave_harmonics.cpp
   src/exact/exact_wave_ppoly.cpp
+  src/simulate/limits.cpp
   src/simulate/motor.cpp
   src/simulate/recorder.cpp
   src/simulate/result.cpp
