@@ -1,5 +1,7 @@
 #include "simulate/motor.hpp"
 
+#include <math.h>  // lgamma_r (POSIX)
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -66,9 +68,15 @@ const double* reach(double tol) {
   thread_local double cached_tol = -1.0;
   thread_local double z[kMaxOrder + 1];
   if (tol != cached_tol) {
+    // lgamma_r, not std::lgamma: lgamma writes the global signgam, a data race between the
+    // sweep's threads (ThreadSanitizer); the reentrant form computes the same values.
+    const auto log_gamma = [](double x) {
+      int sign;
+      return ::lgamma_r(x, &sign);
+    };
     for (int n = 2; n <= kMaxOrder; ++n) {
-      const double log_c = std::log(double(n)) + 3.0 * std::log(n - 1.0) + 4.0 * std::lgamma(n - 1.0) -
-                           std::log(2.0 * n - 1.0) - 3.0 * std::lgamma(2.0 * n - 1.0);
+      const double log_c = std::log(double(n)) + 3.0 * std::log(n - 1.0) + 4.0 * log_gamma(n - 1.0) -
+                           std::log(2.0 * n - 1.0) - 3.0 * log_gamma(2.0 * n - 1.0);
       z[n] = std::exp((std::log(tol) - log_c) / (2.0 * n - 2.0));
     }
     cached_tol = tol;
