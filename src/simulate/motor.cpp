@@ -62,13 +62,20 @@ const std::array<Rule, kMaxOrder + 1>& rules() {
 // The widest z = h w of a subinterval that n Lobatto points integrate e^{i w t} over to relative
 // error tol: the rule's error constant n (n-1)^3 ((n-2)!)^4 / ((2n-1) ((2n-2)!)^3) times
 // z^(2n-2). Kept per thread for the last tolerance asked (a solver's is fixed).
+// log(m!) by its sum (std::lgamma writes the global signgam: a data race between sweep threads).
+double log_factorial(int m) {
+  double s = 0.0;
+  for (int k = 2; k <= m; ++k) s += std::log(double(k));
+  return s;
+}
+
 const double* reach(double tol) {
   thread_local double cached_tol = -1.0;
   thread_local double z[kMaxOrder + 1];
   if (tol != cached_tol) {
     for (int n = 2; n <= kMaxOrder; ++n) {
-      const double log_c = std::log(double(n)) + 3.0 * std::log(n - 1.0) + 4.0 * std::lgamma(n - 1.0) -
-                           std::log(2.0 * n - 1.0) - 3.0 * std::lgamma(2.0 * n - 1.0);
+      const double log_c = std::log(double(n)) + 3.0 * std::log(n - 1.0) + 4.0 * log_factorial(n - 2) -
+                           std::log(2.0 * n - 1.0) - 3.0 * log_factorial(2 * n - 2);
       z[n] = std::exp((std::log(tol) - log_c) / (2.0 * n - 2.0));
     }
     cached_tol = tol;
