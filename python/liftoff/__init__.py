@@ -23,6 +23,7 @@ from .sweep import min_amplitude, sweep, sweep_chunks
 from .waveform import Waveform
 from .limits import ActuatorLimits, LimitReport, check_limits
 from .store import read_sweep, write_sweep
+from .optimize import OptimizeResult, optimize  # cma and pymoo load only when a search runs
 from . import plots  # noqa: E402  (liftoff.plots: the paper's figures; matplotlib loads on first use)
 
 __all__ = [
@@ -31,6 +32,7 @@ __all__ = [
     "Flight",
     "InvalidArgument",
     "LimitReport",
+    "OptimizeResult",
     "Result",
     "Robot",
     "SolverError",
@@ -40,6 +42,7 @@ __all__ = [
     "__version__",
     "check_limits",
     "min_amplitude",
+    "optimize",
     "natural_frequency",
     "read_sweep",
     "simulate",

@@ -329,6 +329,75 @@ def run_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def family_spec(text: str) -> tuple:
+    """'sine', 'harmonics[:K]' or 'spline[:KNOTS]' as (family, count or None)."""
+    from .optimize import FAMILIES
+
+    name, _, count = text.partition(":")
+    if name not in FAMILIES:
+        raise argparse.ArgumentTypeError(f"{text!r}: the family is one of {', '.join(FAMILIES)} (harmonics:K, spline:N)")
+    if not count:
+        return name, None
+    if name == "sine":
+        raise argparse.ArgumentTypeError(f"{text!r}: the sine takes no count")
+    try:
+        return name, int(count)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: the count after ':' must be a whole number") from None
+
+
+def interval(text: str) -> tuple:
+    """LO:HI as a pair of numbers."""
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected LO:HI, e.g. -4e-3:4e-3")
+    return number(parts[0]), number(parts[1])
+
+
+def bound_spec(text: str) -> tuple:
+    """NAME=LO:HI, one parameter's search bounds."""
+    name, sep, rest = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected NAME=LO:HI, e.g. frequency=4:12")
+    return name.strip(), interval(rest)
+
+
+def run_optimize(args: argparse.Namespace) -> int:
+    """Searches a waveform family and writes optimum.json, report.md and the figures into --out."""
+    from .limits import ActuatorLimits
+
+    _use_agg()
+    try:
+        from .optimize import optimize
+        from .optimize_report import write_optimize
+
+        import cma  # noqa: F401  (the optional extra: fail here with one line, not mid-search)
+        if args.objective == "pareto":
+            import pymoo  # noqa: F401
+    except ImportError as error:
+        print(f"liftoff optimize needs cma and pymoo ({error.name} is missing): pip install 'liftoff[optimize]'",
+              file=sys.stderr)
+        return 2
+    family, count = args.family
+    sizes = {}
+    if count is not None:
+        sizes["terms" if family == "harmonics" else "knots"] = count
+    try:
+        limits = ActuatorLimits(stroke=args.stroke, max_speed=args.max_speed, max_acceleration=args.max_acceleration,
+                                max_force=args.max_force, max_power=args.max_power)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"limits: {error}") from None
+    bounds = dict(args.bound or [])
+    opt = optimize(args.objective, family, limits=limits, bounds=bounds, start_at_rest=not args.allow_impulses,
+                   target=args.target, seed=args.seed, budget=args.budget, threads=args.threads, method=args.method,
+                   progress=not args.quiet, **sizes)
+    command = "liftoff " + " ".join(sys.argv[1:]) if sys.argv and Path(sys.argv[0]).name == "liftoff" else None
+    files = write_optimize(opt, args.out, command=command)
+    print(opt.summary())
+    print(f"-> {args.out}/ ({', '.join(files)})", file=sys.stderr)
+    return 0
+
+
 def _port(text: str) -> int:
     """A TCP port, 0 to 65535 (0: any free port)."""
     value = positive_int(text)
@@ -428,6 +497,35 @@ def build_parser() -> argparse.ArgumentParser:
                    help="output file: .parquet or .csv (default: CSV to stdout)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run_amin, parser=p)
+
+    p = sub.add_parser("optimize", help="the waveform that jumps highest, soonest or cheapest under actuator limits",
+                       description="Searches a waveform family (CMA-ES with IPOP restarts; NSGA-II for pareto) "
+                                   "under actuator limits and compares the optimum with the best sine under the "
+                                   "same limits. Writes optimum.json (liftoff simulate --waveform reads it), "
+                                   "baseline.json, report.md, optimum.png, history.csv and, for pareto, "
+                                   "pareto.png and front.csv into DIR. Needs pip install 'liftoff[optimize]'.")
+    p.add_argument("--objective", choices=("height", "liftoff_time", "positive_work", "efficiency", "pareto"),
+                   default="height", help="what to optimise (default height)")
+    p.add_argument("--family", type=family_spec, default=("harmonics", None), metavar="FAMILY",
+                   help="sine, harmonics[:K] (default K = 4) or spline[:KNOTS] (default 8)")
+    p.add_argument("--stroke", type=interval, default=None, metavar="LO:HI", help="stroke limit of x_a [m]")
+    p.add_argument("--max-speed", type=number, default=None, metavar="V", help="limit of |x_a'| [m/s]")
+    p.add_argument("--max-acceleration", type=number, default=None, metavar="A", help="limit of |x_a''| [m/s^2]")
+    p.add_argument("--max-force", type=number, default=None, metavar="F", help="limit of the motor force |F_m| [N]")
+    p.add_argument("--max-power", type=number, default=None, metavar="P", help="limit of the motor power |P_m| [W]")
+    p.add_argument("--target", type=number, default=None, metavar="H",
+                   help="height to reach for liftoff_time, positive_work, efficiency [m] (default: the best sine's)")
+    p.add_argument("--bound", type=bound_spec, action="append", metavar="NAME=LO:HI",
+                   help="a parameter's search bounds, repeatable (e.g. frequency=4:12, amplitude=-4e-3:4e-3)")
+    p.add_argument("--allow-impulses", action="store_true",
+                   help="do not force the waveform to start and stop at rest (no force or power limit then)")
+    p.add_argument("--budget", type=_chunk_size, default=20000, metavar="N", help="evaluations (default 20000)")
+    p.add_argument("--seed", type=positive_int, default=0, help="the search's seed (default 0)")
+    p.add_argument("--method", choices=METHODS, default="auto", help="the batches' method (default auto)")
+    p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(run=run_optimize, parser=p)
 
     p = sub.add_parser("explore", help="a local web page: the paper's map redraws as you move the sliders",
                        description="Serves a page where sliders set the drive and the robot and the jump-height "
