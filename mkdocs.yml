@@ -29,6 +29,7 @@ nav:
   - The exact method: exact.md
   - Waveforms: waveforms.md
   - The motor and its limits: motor.md
+  - Optimal actuation: optimize.md
   - Sweeps and the store: sweeps.md
   - Hardening: hardening.md
   - Performance: performance.md

@@ -542,10 +542,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _join_negative(argv: list) -> list:
+    """`--stroke -4e-3:4e-3` as `--stroke=-4e-3:4e-3`: argparse would take the range for an option."""
+    out: list = []
+    for arg in argv:
+        if out and out[-1] == "--stroke" and arg.startswith("-") and ":" in arg:
+            out[-1] = f"--stroke={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def main(argv: Optional[list[str]] = None) -> int:
     """Entry point of the console script."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_negative(sys.argv[1:] if argv is None else list(argv)))
     # The core's InvalidArgument (and sweep's ValueError) name the argument: report them as usage errors.
     # `paper` builds its own arguments, so there only InvalidArgument (e.g. an unavailable method) counts.
     caught = InvalidArgument if args.run is run_paper else ValueError

@@ -51,6 +51,9 @@ CHECK_RTOL = 1e-11
 """CVODE's rtol for the re-simulation of the returned optimum."""
 TARGET_RTOL = 1e-7
 """A re-simulated height counts as meeting the target when it is within this relative distance."""
+TARGET_SLACK = 1e-6
+"""The default target is the best sine's height less this relative slack: the batch's solver
+(CVODE at its default rtol, or the exact method) may put the same jump that much lower."""
 BASELINE_BUDGET = 5000
 """The baseline's sine search takes min(budget, BASELINE_BUDGET) evaluations: 2 or 3 parameters."""
 NSGA_POPULATION = 40
@@ -59,6 +62,8 @@ _PENALTY = 1e3  # the fitness of a failed case, above every other (heights, time
 _WEIGHT = 1.0
 """The weight of the relative violation in the penalised fitness (an exact L1 penalty: a 1% excess
 costs 10 mm of height, 10 ms, 10 mJ or 0.01 of efficiency, far more than it could gain)."""
+_FIRST_RUN_SHARE = 0.5  # the first CMA-ES run may spend at most this share of the budget: restarts follow
+_FROM_BEST: Optional[bool] = None  # the first run starts from the design's best point (None: for the sine only)
 _WORST = {"height": 0.0, "pareto": 0.0, "liftoff_time": 10.0, "positive_work": 10.0, "efficiency": 0.0}
 _WIDE = 1e3  # a stroke wide enough to read a waveform's range without a stroke limit [m]
 
@@ -410,9 +415,10 @@ def _design_size(budget: int, d: int, popsize: int) -> int:
 
 
 def _cma_search(problem: _Problem, seed: int, start: Optional[np.ndarray]) -> int:
-    """An initial Latin-hypercube design (with the embedded baseline, if any), then CMA-ES from its
-    best point, then IPOP restarts (population doubled, uniform random start) until the budget is
-    spent; returns the CMA-ES runs."""
+    """An initial Latin-hypercube design (with the embedded baseline, if any), then CMA-ES runs with
+    IPOP restarts (population doubled each time) until the budget is spent: the first from the
+    design's best point for the sine, from a random point otherwise, and limited to half the budget;
+    the others from random points. Returns the CMA-ES runs."""
     import cma
 
     d = problem.family.dimension
@@ -423,15 +429,19 @@ def _cma_search(problem: _Problem, seed: int, start: Optional[np.ndarray]) -> in
         design[0] = start
     fitness = problem(design, 0, 0)["fitness"]
     best = design[int(np.argmin(fitness))]
+    # The sine's 2 or 3 parameters are covered by the design, whose best point lies in the best basin.
+    # In the richer families the best point is mostly the embedded sine, pressed against a limit:
+    # started there, CMA-ES tends to stay; it stays a candidate, and the runs start at random.
+    from_best = _FROM_BEST if _FROM_BEST is not None else problem.family.name == "sine"
     state = np.random.get_state()  # cma seeds numpy's global generator: leave it as it was
     run = 0
     try:
         while problem.budget - problem.evaluations >= popsize:
-            x0 = best if run == 0 else rng.uniform(0.0, 1.0, d)
+            x0 = best if (run == 0 and from_best) else rng.uniform(0.0, 1.0, d)
             left = problem.budget - problem.evaluations
             options = {"seed": _seed(seed, run), "bounds": [0.0, 1.0], "popsize": popsize, "verbose": -9,
                        "verb_log": 0, "verb_disp": 0, "tolfun": 1e-20, "tolfunhist": 1e-20, "tolx": 1e-13,
-                       "maxfevals": max(popsize, left // 2) if run == 0 else left}
+                       "maxfevals": max(popsize, int(left * _FIRST_RUN_SHARE)) if run == 0 else left}
             es = cma.CMAEvolutionStrategy(list(x0), 0.3, options)
             generation = 1
             while not es.stop() and problem.budget - problem.evaluations >= popsize \
@@ -792,7 +802,7 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
     base_wave, base_result, _ = picked
     base_problem = best_sine
     if target is None and objective in ("liftoff_time", "positive_work"):
-        target = base_result.h_max * (1 - 1e-9)  # the best sine's height, its own round-off below
+        target = base_result.h_max * (1 - TARGET_SLACK)  # the best sine's height, to the solvers' accuracy
     if objective not in ("height", "pareto"):
         bar = _Bar(progress, base_budget, f"sine {objective}")
         try:

@@ -164,11 +164,12 @@ def render_optimize(opt: OptimizeResult, command: Optional[str] = None, figures:
             lines.append(f"| {n} | {value * scale:.6g} {unit} |" if math.isfinite(v) else f"| {n} | none feasible |")
         lines += ["", f"{int(feasible.sum())} of {len(h)} evaluations met the limits"
                       + (" and the target" if opt.target is not None else "") + ".", ""]
-    if opt.front is not None:
+    if opt.front is not None and len(opt.front):
         lines += [f"Front: {len(opt.front)} non-dominated feasible jumps, h_max from "
                   f"{opt.front['h_max'].min() * 1e3:.4g} to {opt.front['h_max'].max() * 1e3:.4g} mm, positive work "
                   f"{opt.front['positive_work'].min():.4g} to {opt.front['positive_work'].max():.4g} J.", ""]
-                  if len(opt.front) else ["Front: empty (no feasible jump).", ""]
+    elif opt.front is not None:
+        lines += ["Front: empty (no feasible jump).", ""]
     t = opt.timings
     lines += ["Time [s]:", "", "| total | baseline search | candidates (waveforms, limit checks) | simulation (batches) "
               "| search's own (CMA-ES / NSGA-II, Python) | verification |", "|---|---|---|---|---|---|",

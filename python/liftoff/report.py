@@ -95,7 +95,8 @@ def _cell(text: str) -> str:
     return text
 
 
-def render_report(results: StudyResults, claims: list[Claim], wall_time: float, stage_times: dict) -> str:
+def render_report(results: StudyResults, claims: list[Claim], wall_time: float, stage_times: dict,
+                  beyond: Optional[str] = None) -> str:
     """The text of report.md."""
     config, robot, f0 = results.config, results.robot, results.f0
     n_hold = sum(c.holds for c in claims)
@@ -168,9 +169,33 @@ def render_report(results: StudyResults, claims: list[Claim], wall_time: float, 
                     phi=format_phase(config.fig4_phase))
     for name, caption in FIGURES.items():
         lines += [f"![{name}]({name})", "", caption.format(**captions), ""]
+    if beyond:
+        lines += [beyond, ""]
     lines += ["## Files", "", "- " + ", ".join(f"`{t}`" for t in TABLES)
               + ": the Fig. 2 sweep, the Fig. 3 scan and the A_min curves (read with `pandas.read_parquet`).", ""]
     return "\n".join(lines)
+
+
+def _beyond(results: StudyResults, out: Path, log: Callable[[str], None], stage_times: dict) -> Optional[str]:
+    """The "Beyond the sine" section (liftoff.optimize) under the best single jump's stroke and force."""
+    budgets = results.config.beyond_budgets
+    if budgets == {}:
+        return None
+    try:
+        import cma  # noqa: F401
+        import pymoo  # noqa: F401
+    except ImportError as error:
+        return f"## Beyond the sine\n\nSkipped: {error.name} is missing (pip install 'liftoff[optimize]')."
+    from .optimize_report import beyond_the_sine
+
+    scan = results.scan
+    single = scan[np.isclose(scan["phase"], 1.5 * math.pi)]
+    best = single.loc[single["h_max"].idxmax()].copy()
+    best["amplitude"] = results.config.amplitude
+    t = time.perf_counter()
+    section = beyond_the_sine(best, results.robot, out, threads=results.config.threads, log=log, budgets=budgets)
+    stage_times["beyond"] = time.perf_counter() - t
+    return section["markdown"]
 
 
 def _status_line(results: StudyResults) -> str:
@@ -206,6 +231,7 @@ def write_paper(out: Path, config: StudyConfig, progress: bool = True, log: Call
     _write_table(results.scan, out / "scan.parquet")
     _write_table(results.amin, out / "amin.parquet")
     stage_times["parquet"] = time.perf_counter() - t
+    beyond = _beyond(results, out, log, stage_times)
     wall = time.perf_counter() - start
-    (out / "report.md").write_text(render_report(results, claims, wall, stage_times), encoding="utf-8")
+    (out / "report.md").write_text(render_report(results, claims, wall, stage_times, beyond), encoding="utf-8")
     return results, claims, wall

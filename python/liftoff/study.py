@@ -65,6 +65,8 @@ class StudyConfig:
     """Upper end of the A_min bisection [m]."""
     name: str = "paper"
     """The study's name in the report ('paper' or 'quick')."""
+    beyond_budgets: Optional[dict] = None
+    """Evaluations of each "Beyond the sine" search (None: optimize_report.BEYOND_BUDGETS; {}: skip it)."""
 
     @classmethod
     def paper(cls, **overrides) -> "StudyConfig":
@@ -103,6 +105,7 @@ class StudyConfig:
             continuous_phases=np.array([0.0, 1.0]) * math.pi,
             continuous_cycles=10.0,
             name="quick",
+            beyond_budgets={"height": 60, "liftoff_time": 40, "positive_work": 40, "pareto": 80},
         )
         args.update(overrides)
         return cls(**args)
