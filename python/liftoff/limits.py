@@ -33,10 +33,15 @@ class ActuatorLimits:
     |x_a'| [m/s], |x_a''| [m/s^2], |F_m| [N] and |P_m| [W]."""
 
     stroke: Optional[Tuple[float, float]] = None
+    """(x_min, x_max) of x_a [m], or None."""
     max_speed: Optional[float] = None
+    """The largest |x_a'| [m/s], or None."""
     max_acceleration: Optional[float] = None
+    """The largest |x_a''| [m/s^2], or None."""
     max_force: Optional[float] = None
+    """The largest motor force |F_m| [N], or None."""
     max_power: Optional[float] = None
+    """The largest motor power |P_m| [W], or None."""
 
     def __post_init__(self) -> None:
         if self.stroke is not None:
@@ -73,6 +78,7 @@ class LimitReport:
     peak, when it is reached, the limit, whether it is broken and the first time it breaks."""
 
     checks: pd.DataFrame
+    """One row per quantity, indexed by name: peak, t_peak, limit, broken, t_first."""
 
     @property
     def ok(self) -> bool:

@@ -49,11 +49,13 @@ limit still meets it when re-simulated with CVODE (a 1 ppm margin is far below a
 tolerance)."""
 CHECK_RTOL = 1e-11
 """CVODE's rtol for the re-simulation of the returned optimum."""
-TARGET_RTOL = 1e-7
-"""A re-simulated height counts as meeting the target when it is within this relative distance."""
-TARGET_SLACK = 1e-6
-"""The default target is the best sine's height less this relative slack: the batch's solver
-(CVODE at its default rtol, or the exact method) may put the same jump that much lower."""
+TARGET_RTOL = 1e-6
+"""A height counts as meeting the target within this relative distance (in the search and when
+re-simulated): the solvers' accuracy. The baseline's own searches use no such tolerance and twice
+the margin, so that the best sine, embedded in a richer family, is feasible there too."""
+TARGET_SLACK = 1e-7
+"""The default target is the best sine's height (CVODE, rtol 1e-11) less this relative slack, which
+covers the exact method's and CVODE's difference on the same jump."""
 BASELINE_BUDGET = 5000
 """The baseline's sine search takes min(budget, BASELINE_BUDGET) evaluations: 2 or 3 parameters."""
 NSGA_POPULATION = 40
@@ -293,16 +295,18 @@ class _Problem:
     waveform, simulates the population in one batch, then checks force and power and the target."""
 
     def __init__(self, family: _Family, objective: str, limits: ActuatorLimits, target: Optional[float], robot: Any,
-                 method: str, threads: Optional[int], bar: _Bar, budget: int):
+                 method: str, threads: Optional[int], bar: _Bar, budget: int, margin: float = MARGIN,
+                 target_rtol: float = TARGET_RTOL):
         self.family, self.objective, self.limits, self.target = family, objective, limits, target
+        self.search_target = None if target is None else target * (1 - target_rtol)
         self.robot, self.method, self.threads, self.bar, self.budget = robot, method, threads, bar, budget
         s = limits.stroke
         if s is not None:  # the search's stroke, MARGIN inside the limit on both sides
-            centre, half = (s[0] + s[1]) / 2, (s[1] - s[0]) / 2 * (1 - MARGIN)
+            centre, half = (s[0] + s[1]) / 2, (s[1] - s[0]) / 2 * (1 - margin)
             self.stroke = (centre - half, centre + half)
         else:
             self.stroke = None
-        shrink = 1 - MARGIN
+        shrink = 1 - margin
         self.max = {name: (None if getattr(limits, name) is None else getattr(limits, name) * shrink)
                     for name in ("max_speed", "max_acceleration", "max_force", "max_power")}
         self.rows: list = []
@@ -348,8 +352,8 @@ class _Problem:
             if limit is not None:
                 excess = np.where(np.isfinite(peak), np.maximum(0.0, peak / limit - 1.0), 10.0)
                 violation += excess
-        if self.target is not None:
-            violation += np.maximum(0.0, (self.target - np.where(ok, h, 0.0)) / self.target)
+        if self.search_target is not None:
+            violation += np.maximum(0.0, (self.search_target - np.where(ok, h, 0.0)) / self.target)
         violation[~ok] += 10.0
         feasible = violation == 0.0
         value = self._value(cols)
@@ -778,18 +782,19 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
         raise ValueError(f"budget = {budget}: below the population size {pop} of "
                          f"{'NSGA-II' if objective == 'pareto' else 'CMA-ES'} for this family")
     common = dict(robot=robot, method=method, threads=threads)
+    strict = dict(margin=2 * MARGIN, target_rtol=0.0) if family != "sine" else {}
 
     # The baseline: the best sine under the same limits, by the same search.
     t = time.perf_counter()
     base_budget = min(budget, BASELINE_BUDGET) if family != "sine" else budget
     key = (json.dumps(limits.to_dict()), json.dumps(bounds if family == "sine" else {}), _robot_key(robot),
-           bool(start_at_rest), base_budget, seed, method)
+           bool(start_at_rest), base_budget, seed, method, family == "sine")
     if key in _BASELINES:  # the same search ran before (the main job asks four times): its outcome
         best_sine, picked, base_runs = _BASELINES[key]
     else:
         bar = _Bar(progress, base_budget, "best sine")
         try:
-            best_sine = _Problem(sine_space, "height", limits, None, bar=bar, budget=base_budget, **common)
+            best_sine = _Problem(sine_space, "height", limits, None, bar=bar, budget=base_budget, **strict, **common)
             base_runs = _cma_search(best_sine, seed, None)
         finally:
             bar.close()
@@ -806,7 +811,8 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
     if objective not in ("height", "pareto"):
         bar = _Bar(progress, base_budget, f"sine {objective}")
         try:
-            base_problem = _Problem(sine_space, objective, limits, target, bar=bar, budget=base_budget, **common)
+            base_problem = _Problem(sine_space, objective, limits, target, bar=bar, budget=base_budget, **strict,
+                                    **common)
             base_runs = _cma_search(base_problem, seed, sine_space.unit(sine_space.embed(base_wave)))
         finally:
             bar.close()

@@ -214,8 +214,10 @@ def write_optimize(opt: OptimizeResult, out: Path, command: Optional[str] = None
 BEYOND_BUDGETS = {"height": 3000, "liftoff_time": 1500, "positive_work": 1500, "pareto": 1200}
 """Evaluations of each search in `liftoff paper`'s "Beyond the sine" (the baseline sine searches take
 at most as many again each)."""
-BEYOND_FAMILY = dict(family="harmonics", terms=6)
-"""The family of "Beyond the sine": a 6-term cosine series on [0, T] that starts and stops at rest."""
+BEYOND_FAMILY = dict(family="harmonics", terms=6, bounds={"frequency": (3.0, 12.0)})
+"""The family of "Beyond the sine": a 6-term cosine series on [0, T] that starts and stops at rest,
+with T = 1/(2f) from 42 to 167 ms (base f in [3, 12] Hz): it brackets the best sine's 58 ms, and a
+drive much shorter than the jump's ~35 ms to lift-off has no time to load the spring."""
 
 
 def beyond_the_sine(best_single: Any, robot: Any, out: Path, threads: Optional[int] = None,
@@ -257,7 +259,8 @@ def beyond_the_sine(best_single: Any, robot: Any, out: Path, threads: Optional[i
         f"{float(best_single['phase']):.4g} rad, f = {f:.4g} Hz, h = {float(best_single['h_max']) * 1e3:.2f} mm), "
         f"measured in this run: stroke ±{amplitude * 1e3:g} mm and peak motor force "
         f"{limits.max_force:.4f} N. The family is a 6-term cosine series on [0, T] "
-        "(`harmonics` with N = 1/2 and phases π/2 or 3π/2), which starts and stops at rest; each search is "
+        "(`harmonics` with N = 1/2 and phases π/2 or 3π/2, base f in [3, 12] Hz: T from 42 to 167 ms), which "
+        "starts and stops at rest; each search is "
         "seeded with 0 and compared with the best sine under the same limits, found by the same search over "
         "the sine family. Budgets (evaluations): "
         + ", ".join(f"{k} {v}" for k, v in budgets.items()) + "; the baseline sine searches take at most as many "
