@@ -23,7 +23,7 @@ struct ForcingAngle;
 
 /// Derived constants of one case and the right-hand side of Eq. 1 with its derived quantities.
 /// The sine (the paper's drive) is inline, from its forcing angle; any other waveform answers
-/// through `wave` (CVODE only: the exact solver's closed forms are the sine's).
+/// through `wave` (the exact solver's other families evaluate their own closed forms, exact_wave_*).
 struct Model {
   // Robot.
   double m, m_a, m_p, k, c, g, e;
@@ -35,6 +35,8 @@ struct Model {
   double sin_start = 0.0, cos_start = 0.0, sin_stop = 0.0, cos_stop = 0.0;
   // Any waveform but the sine (null for the sine, whose fields above then hold).
   const Waveform* wave = nullptr;
+  // A general waveform's x_a'(0+) and x_a'(T-), which every case reads several times.
+  double wave_v_start = 0.0, wave_v_stop = 0.0;
 
   /// A case driven by a waveform: the sine's own fields, or `wave` for another family (which
   /// must outlive the model).
@@ -44,6 +46,8 @@ struct Model {
     } else {
       wave = &waveform;
       T = waveform.duration();
+      wave_v_start = waveform.at(0.0, 0).v;
+      wave_v_stop = waveform.at(T, waveform.pieces() - 1).v;
     }
   }
   /// A case driven by the sine.
@@ -81,9 +85,9 @@ struct Model {
     return (v0 > threshold) + (v1 > threshold);
   }
   /// x_a'(0+), the velocity the actuator jumps to at the start [m/s].
-  double xa_dot_start() const { return wave ? wave->at(0.0, 0).v : A * w * cos_start; }
+  double xa_dot_start() const { return wave ? wave_v_start : A * w * cos_start; }
   /// x_a'(T-), the velocity the actuator jumps from at the stop [m/s].
-  double xa_dot_stop() const { return wave ? wave->at(T, wave->pieces() - 1).v : A * w * cos_stop; }
+  double xa_dot_stop() const { return wave ? wave_v_stop : A * w * cos_stop; }
 
   /// Total external force on the robot: spring and damper on the ground, and gravity [N].
   double f_ext(double x, double v, bool ground) const {
@@ -193,7 +197,8 @@ struct Model {
     }
     return std::fmax(best, 0.0);
   }
-  /// peak_p_def_com for a general waveform (model.cpp): sampled and polished on each piece.
+  /// peak_p_def_com for a general waveform: a branch and bound on the waveform's closed forms
+  /// (exact_wave_power.hpp), to round-off.
   double peak_p_def_com_wave() const;
   /// Mechanical energy on the ground, E = m v^2/2 + k x^2/2 + m g x [J]; E <= 0 cannot reach x = 0.
   double energy(double x, double v) const { return 0.5 * m * v * v + 0.5 * k * x * x + m * g * x; }

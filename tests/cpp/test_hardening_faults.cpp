@@ -137,7 +137,7 @@ TEST_CASE("faults: still on the ground at T + time_after_stop ends with time_lim
   }
 }
 
-TEST_CASE("faults: an absurd tolerance fails CVODE with the flag's name; the exact method ignores it",
+TEST_CASE("faults: an absurd tolerance fails CVODE with the flag's name, and the exact method ignores it",
           "[hardening][faults]") {
   SolverOptions o;
   o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto

@@ -228,19 +228,21 @@ TEST_CASE("in a flight with no contact the centre of mass is ballistic whatever 
   }
 }
 
-TEST_CASE("method auto: exact for the sine, CVODE for other waveforms; exact refuses them", "[waveform][method]") {
+TEST_CASE("method auto: exact for every family on rigid ground, and cvode when asked", "[waveform][method]") {
   SolverOptions o;
   o.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   o.method = Method::automatic;
   const Actuation sine = drive(8.0, 1.0);
   CHECK(simulate(RobotParams{}, sine, o).method == Method::exact);
   CHECK(simulate(RobotParams{}, Waveform(sine), o).method == Method::exact);
-  CHECK(simulate(RobotParams{}, Waveform(one_term(sine)), o).method == Method::cvode);
+  CHECK(simulate(RobotParams{}, Waveform(one_term(sine)), o).method == Method::exact);
+  CHECK(simulate(RobotParams{}, Waveform(triangle(0.002, 0.05, 2)), o).method == Method::exact);
   o.method = Method::exact;
-  CHECK_THROWS_WITH(simulate(RobotParams{}, Waveform(one_term(sine)), o),
-                    Catch::Contains("method = exact") && Catch::Contains("sine family only"));
+  CHECK(simulate(RobotParams{}, Waveform(one_term(sine)), o).method == Method::exact);
+  CHECK(simulate(RobotParams{}, Waveform(hermite_of(sine, 8)), o).method == Method::exact);
   o.method = Method::cvode;
   CHECK(simulate(RobotParams{}, sine, o).method == Method::cvode);
+  CHECK(simulate(RobotParams{}, Waveform(one_term(sine)), o).method == Method::cvode);
 }
 
 TEST_CASE("peak_power of a general waveform is the maximum of mu x_a' x_a''", "[waveform][power]") {
