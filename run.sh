@@ -16,7 +16,8 @@ APT_PACKAGES=(build-essential cmake ninja-build python3 python3-dev python3-venv
 PY_PACKAGES=(pybind11 scikit-build-core numpy pandas matplotlib pyarrow tqdm pytest hypothesis scipy
              mkdocs-material "mkdocstrings[python]"  # the docs site
              "dash>=4" playwright==1.65.2             # liftoff explore and its browser tests
-             "cma>=4" pymoo)                          # liftoff optimize
+             "cma>=4" pymoo                           # liftoff optimize
+             "dask[distributed]")                     # sweeps on a Dask cluster (liftoff.distributed)
 
 log() { printf '\n== %s\n' "$*"; }
 
@@ -39,7 +40,7 @@ install_python() {
     python3 -m venv "$VENV"
   fi
   # Only ask the registry when something is missing: a second run stays offline and fast.
-  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis, scipy, mkdocs, mkdocstrings, material, dash, playwright, cma, pymoo" 2>/dev/null; then
+  if ! "$VENV/bin/python" -c "import pybind11, scikit_build_core, numpy, pandas, matplotlib, pyarrow, tqdm, pytest, hypothesis, scipy, mkdocs, mkdocstrings, material, dash, playwright, cma, pymoo, dask, distributed" 2>/dev/null; then
     log "pip install ${PY_PACKAGES[*]}"
     "$VENV/bin/pip" install -q --upgrade pip
     "$VENV/bin/pip" install -q "${PY_PACKAGES[@]}"
