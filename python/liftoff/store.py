@@ -21,6 +21,7 @@ import hashlib
 import json
 import os
 import re
+import secrets
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Optional, Union
@@ -255,7 +256,8 @@ def _fsync_directory(directory: Path) -> None:
 
 def _atomic_write(final: Path, write: Callable[[Any], None]) -> None:
     """Calls write(binary file) on a temporary file beside `final`, fsyncs it, renames it over `final`."""
-    temp = final.with_name(f".{final.name}.tmp-{os.getpid()}")
+    # The pid and a random token: writers on several machines (Dask workers) may share the pid.
+    temp = final.with_name(f".{final.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}")
     try:
         with open(temp, "wb") as handle:
             write(handle)
@@ -401,6 +403,8 @@ def write_sweep(
     chunk_size: Optional[int] = None,
     resume: bool = False,
     waveform: Any = None,
+    *,
+    client: Any = None,
 ) -> WriteReport:
     """Runs a sweep (arguments as liftoff.sweep) into the Parquet dataset directory `path`.
 
@@ -411,7 +415,15 @@ def write_sweep(
     replaced. With `resume`, the sweep at `path` must be this one (else DatasetMismatch, naming
     what differs); its complete parts are kept and the others computed. A missing `path` simply
     starts. Memory stays bounded by one chunk. Read the result with read_sweep.
+
+    With ``client=`` (a dask.distributed.Client, or "auto") each part is one task on the Dask
+    cluster, and the worker writes it into `path`, which the workers must see at the same path (a
+    shared filesystem); the client writes only the manifest and holds no rows.
     """
+    if client is not None:
+        from .distributed import resolve_client, write_parts
+
+        client = resolve_client(client)
     if waveform is not None:
         if frequency is not None or phase is not None:
             raise TypeError("write_sweep(): give frequency and phase (a sine grid) or waveform, not both")
@@ -457,7 +469,9 @@ def write_sweep(
     bar = _Progress(progress, total, "sweep")
     finished = sum(_part_range(manifest, i)[1] for i in done)
     try:
-        for index in todo:
+        if client is not None:  # the workers write the parts
+            write_parts(client, directory, manifest, digest, todo, cases, solver, bar.callback(), finished, total)
+        for index in todo if client is None else ():
             first, count = _part_range(manifest, index)
             bar.offset = finished
             frame = cases.compute(first, count, progress=bar.callback(), **solver)
