@@ -165,6 +165,8 @@ def sweep(
     atol: Optional[float] = None,
     *,
     waveform: Any = None,
+    client: Any = None,
+    task_size: Optional[int] = None,
 ) -> pd.DataFrame:
     """Simulates every case of the outer product of the arguments, in parallel.
 
@@ -177,11 +179,15 @@ def sweep(
     With ``waveform=`` (a Waveform or a list of them) instead of frequency and phase, every robot
     runs every waveform: one row per (robot, waveform), robot slowest, with the columns
     ``waveform`` (its index in the list), ``robot`` for several robots, then RESULT_COLUMNS.
+
+    With ``client=`` (a dask.distributed.Client, or "auto" for the current one) the grid runs on
+    the Dask cluster as tasks of `task_size` cases (default: liftoff.distributed.task_size), the
+    same rows bit for bit; `threads` is then the C++ threads of one task (default 1).
     """
     if waveform is not None:
         if frequency is not None or phase is not None:
             raise TypeError("sweep(): give either frequency and phase (a grid of sines) or waveform, not both")
-        return _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol)
+        return _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol, client, task_size)
     if frequency is None or phase is None:
         raise TypeError("sweep(): give frequency and phase (a grid of sines), or waveform")
     args = _arguments(frequency, phase, amplitude, cycles, robot)
@@ -189,11 +195,19 @@ def sweep(
         len(args["frequency"]), len(args["phase"]), len(args["amplitude"]), len(args["cycles"]),
         len(args["robots"] or []),
     )
+    if client is not None:
+        from .distributed import resolve_client, sweep_columns
+
+        client = resolve_client(client)
     bar = _Progress(progress, total, "sweep")
     try:
-        columns = _core._sweep(
-            **args, method=method, threads=_threads(threads), rtol=rtol, atol=atol, progress=bar.callback()
-        )
+        if client is not None:
+            columns = sweep_columns(client, args, total, method, _threads(threads), rtol, atol, task_size,
+                                    bar.callback())
+        else:
+            columns = _core._sweep(
+                **args, method=method, threads=_threads(threads), rtol=rtol, atol=atol, progress=bar.callback()
+            )
     finally:
         bar.close()
     return _frame(columns, args["robots"] is not None and len(args["robots"]) > 1)
@@ -204,13 +218,22 @@ def _waveforms(waveform: Any) -> list:
     return _items(waveform, _core.Waveform, "waveform", "a Waveform or a list of Waveforms")
 
 
-def _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol) -> pd.DataFrame:
+def _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol, client=None,
+                    task_size=None) -> pd.DataFrame:
     waves = _waveforms(waveform)
     robots = _robots(robot)
+    if client is not None:
+        from .distributed import batch_columns, resolve_client
+
+        client = resolve_client(client)
     bar = _Progress(progress, len(waves) * (len(robots) if robots else 1), "sweep")
     try:
-        columns = _core._batch(waves, robots=robots, method=method, threads=_threads(threads), rtol=rtol, atol=atol,
-                               progress=bar.callback())
+        if client is not None:
+            columns = batch_columns(client, waves, robots, method, _threads(threads), rtol, atol, task_size,
+                                    bar.callback())
+        else:
+            columns = _core._batch(waves, robots=robots, method=method, threads=_threads(threads), rtol=rtol,
+                                   atol=atol, progress=bar.callback())
     finally:
         bar.close()
     return _frame(columns, robots is not None and len(robots) > 1, inputs=("waveform",))
@@ -228,11 +251,15 @@ def sweep_chunks(
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     chunk_size: int = 1_000_000,
+    *,
+    client: Any = None,
+    task_size: Optional[int] = None,
 ) -> Iterator[pd.DataFrame]:
     """Like sweep, but yields the grid as consecutive DataFrames of at most `chunk_size` rows.
 
     Memory stays bounded by one chunk (about 120 bytes per row with the input columns), so a
     grid of any size can be written out as it runs, e.g. to Parquet. The index is the grid index.
+    With ``client=`` (as in sweep) the chunks' tasks run on the Dask cluster, a few ahead.
     """
     if int(chunk_size) <= 0:
         raise ValueError(f"chunk_size = {chunk_size}: must be positive")
@@ -242,8 +269,17 @@ def sweep_chunks(
         len(args["robots"] or []),
     )
     multi_robot = args["robots"] is not None and len(args["robots"]) > 1
+    if client is not None:
+        from .distributed import resolve_client, sweep_chunk_columns
+
+        client = resolve_client(client)
     bar = _Progress(progress, total, "sweep")
     try:
+        if client is not None:
+            for columns in sweep_chunk_columns(client, args, total, int(chunk_size), method, _threads(threads), rtol,
+                                               atol, task_size, bar.callback()):
+                yield _frame(columns, multi_robot)
+            return
         for first in range(0, total, int(chunk_size)):
             count = min(int(chunk_size), total - first)
             bar.offset = first
