@@ -265,8 +265,33 @@ def run_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _dask_spec(text: str) -> str:
+    """--dask: tcp://HOST:PORT (a running scheduler) or local:N (a LocalCluster of N workers)."""
+    from .distributed import parse_spec
+
+    try:
+        parse_spec(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return text
+
+
 def run_sweep(args: argparse.Namespace) -> int:
     """Writes a sweep over the outer product of the arguments to a Parquet dataset or a CSV file."""
+    if args.dask is None:
+        return _run_sweep(args, None)
+    from .distributed import check_memory, connect
+
+    if args.out.suffix.lower() == ".csv":  # the rows come back to this process: refuse before starting
+        check_memory(math.prod(len(v) for v in (args.frequency, args.phase, args.amplitude, args.cycles)))
+    try:
+        with connect(args.dask) as client:
+            return _run_sweep(args, client)
+    except ConnectionError as error:
+        raise ValueError(f"--dask {error}") from None
+
+
+def _run_sweep(args: argparse.Namespace, client: Any) -> int:
     from .sweep import sweep
 
     start = time.perf_counter()
@@ -275,7 +300,7 @@ def run_sweep(args: argparse.Namespace) -> int:
             if given:
                 raise ValueError(f"{flag}: only for .parquet output (a dataset directory written in chunks)")
         frame = sweep(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
-                      threads=args.threads, rtol=args.rtol, atol=args.atol, progress=not args.quiet)
+                      threads=args.threads, rtol=args.rtol, atol=args.atol, progress=not args.quiet, client=client)
         _write_table(frame, args.out)
         print(f"{len(frame)} cases in {time.perf_counter() - start:.2f} s -> {args.out}", file=sys.stderr)
         return 0
@@ -284,7 +309,7 @@ def run_sweep(args: argparse.Namespace) -> int:
     try:
         report = write_sweep(args.out, args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles,
                              method=args.method, threads=args.threads, rtol=args.rtol, atol=args.atol,
-                             progress=not args.quiet, chunk_size=args.chunk, resume=args.resume)
+                             progress=not args.quiet, chunk_size=args.chunk, resume=args.resume, client=client)
     except KeyboardInterrupt:
         print(f"the finished parts are kept in {args.out}: rerun with --resume to go on", file=sys.stderr)
         raise
@@ -481,6 +506,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true",
                    help="go on with the sweep already in --out (it must be the same sweep): keep its complete "
                         "parts, compute the rest")
+    p.add_argument("--dask", type=_dask_spec, default=None, metavar="ADDRESS",
+                   help="run on a Dask cluster: tcp://HOST:PORT of a running scheduler (with .parquet output the "
+                        "workers write the parts, so they must share the filesystem), or local:N for N worker "
+                        "processes on this machine; --threads is then the threads of one task (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run_sweep, parser=p)
 
