@@ -54,9 +54,17 @@ class VersionMismatch(ValueError):
 # --- the client -----------------------------------------------------------------------------------
 
 
-def resolve_client(client: Any) -> Any:
-    """The dask.distributed.Client that `client` names: a Client, or "auto" for the current default one."""
-    import distributed
+def resolve_client(client: Any, threads: Any = False) -> Any:
+    """The dask.distributed.Client that `client` names: a Client, or "auto" for the current default one.
+
+    Given `threads` (None or a count), its workers are checked too: their liftoff version, and
+    that each has at least `threads` threads.
+    """
+    try:
+        import distributed
+    except ImportError as error:
+        raise ImportError(f"client = {client!r}: needs Dask ({error.name} is missing): "
+                          "pip install 'liftoff[dask]'") from None
 
     if isinstance(client, str):
         if client != "auto":
@@ -68,6 +76,8 @@ def resolve_client(client: Any) -> Any:
                              "dask.distributed.Client(...) or pass it as client=") from None
     if not isinstance(client, distributed.Client):
         raise TypeError(f"client = {client!r}: must be a dask.distributed.Client, 'auto' or None")
+    if threads is not False:
+        _plan(client, threads)
     return client
 
 
@@ -105,8 +115,9 @@ def connect(spec: str, timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
     try:
         client = distributed.Client(spec, timeout=timeout)
     except (OSError, TimeoutError) as error:  # distributed raises OSError on a connect timeout
-        raise ConnectionError(f"{spec}: no Dask scheduler answered there within {timeout:g} s "
-                              f"({type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''})") from None
+        detail = str(error).splitlines()[0] if str(error) else type(error).__name__
+        why = "" if detail.startswith("Timed out") else f" ({detail})"
+        raise ConnectionError(f"{spec}: no Dask scheduler answered there within {timeout:g} s{why}") from None
     with client:
         yield client
 
@@ -132,7 +143,8 @@ def _worker_threads(threads: Optional[int]) -> int:
     if threads == 0:
         return nthreads
     if threads > nthreads:
-        raise ValueError(f"threads = {threads}: more than the {nthreads} threads of Dask worker {worker.address}")
+        raise ValueError(f"threads = {threads}: more than the {nthreads} thread{'s' * (nthreads != 1)} of Dask worker "
+                         f"{worker.address}")
     return threads
 
 
@@ -144,7 +156,8 @@ def _plan(client: Any, threads: Optional[int]) -> int:
     nthreads = client.nthreads()
     if threads is not None and threads > 0 and nthreads and threads > min(nthreads.values()):
         address = min(nthreads, key=nthreads.get)
-        raise ValueError(f"threads = {threads}: more than the {nthreads[address]} threads of Dask worker {address}; "
+        have = nthreads[address]
+        raise ValueError(f"threads = {threads}: more than the {have} thread{'s' * (have != 1)} of Dask worker {address}; "
                          "a task runs its C++ threads on one worker (leave threads unset: one per task)")
     versions = client.run(_worker_version) if nthreads else {}
     for address, version in sorted(versions.items()):
@@ -301,7 +314,7 @@ def sweep_columns(client: Any, args: dict, total: int, method: str, threads: Opt
     out: dict = {}
     done = 0
     try:
-        for future, part in distributed.as_completed(futures, with_results=True):
+        for future, part in distributed.as_completed(futures, loop=client.loop, with_results=True):
             if not out:
                 out = {k: np.empty(total, dtype=v.dtype) for k, v in part.items() if isinstance(v, np.ndarray)}
                 out.update(messages={}, cancelled=False, first=0, size=part["size"])
@@ -344,7 +357,7 @@ def sweep_chunk_columns(client: Any, args: dict, total: int, chunk: int, method:
     window = max(2, 2 * workers)
     running: dict = {}  # future key -> (task number, future)
     results: dict = {}  # task number -> columns, finished but not yet yielded
-    finished = distributed.as_completed()
+    finished = distributed.as_completed(loop=client.loop)  # loop: not the default client's
     submitted = done = 0
     try:
         task = 0  # the next task to yield
@@ -411,7 +424,7 @@ def batch_columns(client: Any, waves: list, robots: Optional[list], method: str,
     out: dict = {}
     done = 0
     try:
-        for future, part in distributed.as_completed(futures, with_results=True):
+        for future, part in distributed.as_completed(futures, loop=client.loop, with_results=True):
             if not out:
                 out = {k: np.empty(total, dtype=v.dtype) for k, v in part.items() if isinstance(v, np.ndarray)}
                 out.update(messages={}, cancelled=False, first=0)
@@ -453,6 +466,7 @@ def write_parts(client: Any, directory: Path, manifest: dict, digest: str, todo:
     """Has the workers compute and write the store's parts `todo` into `directory`, one task a part.
 
     `done` cases are complete already; `update(done, total)` follows the cases as parts finish.
+    The workers were checked by resolve_client(client, threads) before anything was written.
     Temporary files that a lost worker left are removed once every part is written.
     """
     import distributed
@@ -460,13 +474,12 @@ def write_parts(client: Any, directory: Path, manifest: dict, digest: str, todo:
     from .store import _TEMP_RE
 
     solver = _solver(method, rtol, atol)
-    _plan(client, threads)
     futures = [client.submit(_write_part_task, str(directory.resolve()), manifest, digest, index, args, solver,
                              threads, _core.__version__, pure=False,
                              key=f"liftoff-part-{index}-{digest[:8]}-{os.urandom(4).hex()}")
                for index in todo]
     try:
-        for future, count in distributed.as_completed(futures, with_results=True):
+        for future, count in distributed.as_completed(futures, loop=client.loop, with_results=True):
             done += count
             if update is not None:
                 update(done, total)

@@ -423,7 +423,7 @@ def write_sweep(
     if client is not None:
         from .distributed import resolve_client, write_parts
 
-        client = resolve_client(client)
+        client = resolve_client(client, _threads(threads))  # checks its workers before anything is written
     if waveform is not None:
         if frequency is not None or phase is not None:
             raise TypeError("write_sweep(): give frequency and phase (a sine grid) or waveform, not both")
