@@ -157,8 +157,8 @@ def _plan(client: Any, threads: Optional[int]) -> int:
     if threads is not None and threads > 0 and nthreads and threads > min(nthreads.values()):
         address = min(nthreads, key=nthreads.get)
         have = nthreads[address]
-        raise ValueError(f"threads = {threads}: more than the {have} thread{'s' * (have != 1)} of Dask worker {address}; "
-                         "a task runs its C++ threads on one worker (leave threads unset: one per task)")
+        raise ValueError(f"threads = {threads}: more than the {have} thread{'s' * (have != 1)} of Dask worker "
+                         f"{address}; a task runs its C++ threads on one worker (leave threads unset: one per task)")
     versions = client.run(_worker_version) if nthreads else {}
     for address, version in sorted(versions.items()):
         if version != _core.__version__:
@@ -286,6 +286,22 @@ def _available_memory() -> int:
     return 2**63 - 1
 
 
+def _held(value: Any) -> Any:
+    """On a worker: `value` itself, the result of the task that _share submits."""
+    return value
+
+
+def _share(client: Any, value: Any, name: str) -> Any:
+    """A future of `value` for the tasks of one sweep to take as an argument.
+
+    The grid's values (and the manifest, which repeats them) then travel and stay in the
+    scheduler once, not once a task: a grid with an axis of 10^5 values in 200 tasks held about
+    1 GB in the client's process otherwise. `value` is a task's argument, not scattered data, so
+    a worker lost with its copy makes Dask compute it again like any task.
+    """
+    return client.submit(_held, value, pure=False, key=f"liftoff-{name}-{os.urandom(4).hex()}")
+
+
 def _solver(method: str, rtol: Optional[float], atol: Optional[float]) -> dict:
     return dict(method=method, rtol=rtol, atol=atol)
 
@@ -308,7 +324,8 @@ def sweep_columns(client: Any, args: dict, total: int, method: str, threads: Opt
     solver = _solver(method, rtol, atol)
     _core._sweep(**args, **solver, threads=1, first=0, count=0)  # the arguments' checks, before any task
     ranges = task_ranges(0, total, size or task_size(total, _plan(client, threads)))
-    futures = [client.submit(_run_range, args, solver, threads, first, count, _core.__version__, pure=False,
+    grid = _share(client, args, "grid")
+    futures = [client.submit(_run_range, grid, solver, threads, first, count, _core.__version__, pure=False,
                              key=f"liftoff-sweep-{first}-{os.urandom(4).hex()}")
                for first, count in ranges]
     out: dict = {}
@@ -355,6 +372,7 @@ def sweep_chunk_columns(client: Any, args: dict, total: int, chunk: int, method:
     # Tasks never cross a chunk's end, so each chunk is the concatenation of whole tasks.
     ranges = [r for first in range(0, total, chunk) for r in task_ranges(first, min(chunk, total - first), size)]
     window = max(2, 2 * workers)
+    grid = _share(client, args, "grid")
     running: dict = {}  # future key -> (task number, future)
     results: dict = {}  # task number -> columns, finished but not yet yielded
     finished = distributed.as_completed(loop=client.loop)  # loop: not the default client's
@@ -367,7 +385,7 @@ def sweep_chunk_columns(client: Any, args: dict, total: int, chunk: int, method:
             while task < len(ranges) and ranges[task][0] < end:
                 while submitted < min(task + window, len(ranges)):
                     start, count = ranges[submitted]
-                    future = client.submit(_run_range, args, solver, threads, start, count, _core.__version__,
+                    future = client.submit(_run_range, grid, solver, threads, start, count, _core.__version__,
                                            pure=False, key=f"liftoff-sweep-{start}-{os.urandom(4).hex()}")
                     running[future.key] = (submitted, future)
                     finished.add(future)
@@ -474,7 +492,8 @@ def write_parts(client: Any, directory: Path, manifest: dict, digest: str, todo:
     from .store import _TEMP_RE
 
     solver = _solver(method, rtol, atol)
-    futures = [client.submit(_write_part_task, str(directory.resolve()), manifest, digest, index, args, solver,
+    shared_manifest, grid = _share(client, manifest, "manifest"), _share(client, args, "grid")
+    futures = [client.submit(_write_part_task, str(directory.resolve()), shared_manifest, digest, index, grid, solver,
                              threads, _core.__version__, pure=False,
                              key=f"liftoff-part-{index}-{digest[:8]}-{os.urandom(4).hex()}")
                for index in todo]

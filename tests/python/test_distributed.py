@@ -176,7 +176,8 @@ def test_a_worker_with_another_liftoff_version_is_refused(client):
 
     client.run(set_version, "0.0.1-other")
     try:
-        with pytest.raises(VersionMismatch, match=rf"runs liftoff 0\.0\.1-other, the client liftoff {_core.__version__}"):
+        mine = _core.__version__.replace(".", r"\.")
+        with pytest.raises(VersionMismatch, match=rf"runs liftoff 0\.0\.1-other, the client liftoff {mine}"):
             liftoff.sweep(F, PHI, method="exact", progress=False, client=client)
     finally:
         client.run(set_version, _core.__version__)
@@ -200,7 +201,8 @@ def test_import_liftoff_without_dask():
         sys.modules["dask"] = sys.modules["distributed"] = None  # as if not installed
         import liftoff
         table = liftoff.sweep([10.0, 12.0], [0.0, 1.0], method="exact", progress=False)
-        loaded = [m for m, module in sys.modules.items() if module is not None and m.split(".")[0] in ("dask", "distributed")]
+        loaded = [m for m, module in sys.modules.items()
+                  if module is not None and m.split(".")[0] in ("dask", "distributed")]
         assert len(table) == 4 and not loaded, loaded
         try:
             liftoff.sweep([10.0], [0.0], progress=False, client="auto")
