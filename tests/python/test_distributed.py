@@ -138,6 +138,27 @@ def test_the_store_keeps_failed_cases_and_their_messages(client, tmp_path):
     assert table.attrs["messages"] == expected.attrs["messages"] and len(expected.attrs["messages"]) == 200
 
 
+def test_the_grid_goes_to_the_cluster_once_not_once_a_task(client, tmp_path, monkeypatch):
+    import pickle
+
+    sizes = []
+    submit = client.submit
+
+    def recording(function, *args, **kwargs):
+        sizes.append(len(pickle.dumps(args)))
+        return submit(function, *args, **kwargs)
+
+    monkeypatch.setattr(client, "submit", recording)
+    frequencies = np.linspace(4.0, 20.0, 20_000)  # 160 kB of grid values, 400 kB with the manifest's copy
+    write_sweep(tmp_path / "wide.parquet", frequencies, 1.0, method="exact", chunk_size=2000, progress=False,
+                client=client)
+    liftoff.sweep(frequencies, 1.0, method="exact", progress=False, client=client, task_size=2000)
+    # Per sweep: the manifest and the grid once each (store), the grid once (sweep), then 10 small tasks each.
+    big = [size for size in sizes if size > 100_000]
+    assert len(sizes) == 3 + 20 and len(big) == 3, sizes
+    assert max(size for size in sizes if size <= 100_000) < 5_000, sizes
+
+
 def test_a_worker_that_cannot_see_the_directory_says_so(client, tmp_path):
     missing = tmp_path / "not-shared.parquet"
     manifest = {"parts": 1, "chunk_size": 10, "total": 10}
