@@ -31,6 +31,7 @@ nav:
   - The motor and its limits: motor.md
   - Optimal actuation: optimize.md
   - Sweeps and the store: sweeps.md
+  - Sweeps on a Dask cluster: dask.md
   - Hardening: hardening.md
   - Performance: performance.md
   - The paper's claims: claims.md
