@@ -211,16 +211,17 @@ def _check_done(columns: dict) -> None:
         raise RuntimeError(f"cases from {columns['first']}: the sweep was cancelled on the worker")
 
 
-def _write_part_task(directory: str, manifest: dict, digest: str, index: int, args: dict, solver: dict,
-                     threads: Optional[int], version: str) -> int:
+def _write_part_task(directory: str, manifest: dict, digest: str, index: int, cases: Any, solver: dict,
+                     version: str) -> int:
     """On a worker: computes part `index` of the store and writes it atomically; returns its case count.
 
-    A part already complete there (written by a worker that was lost before it could report) is kept.
+    `cases` is the store's description of its cases (a grid of sines or a list of waveforms) and
+    `solver` its method, threads and tolerances. A part already complete there (written by a
+    worker that was lost before it could report) is kept.
     """
     import distributed
 
     from .store import _check_part, _part_name, _part_range, _write_part
-    from .sweep import _frame
 
     worker = distributed.get_worker()
     _check_version(version, worker.address)
@@ -232,12 +233,10 @@ def _write_part_task(directory: str, manifest: dict, digest: str, index: int, ar
     file = folder / _part_name(index, manifest["parts"])
     if file.is_file() and _check_part(file, manifest, digest, index) is None:
         return count
-    used = _worker_threads(threads)
+    used = _worker_threads(solver["threads"])
     with _CORES.hold(used, worker.state.nthreads):
-        columns = _core._sweep(**args, **solver, threads=used, first=first, count=count)
-    _check_done(columns)
-    robots = args["robots"]
-    _write_part(folder, manifest, digest, index, _frame(columns, robots is not None and len(robots) > 1))
+        frame = cases.compute(first, count, **dict(solver, threads=used))
+    _write_part(folder, manifest, digest, index, frame)
     return count
 
 
@@ -478,23 +477,22 @@ def _concatenate(parts: list) -> dict:
     return out
 
 
-def write_parts(client: Any, directory: Path, manifest: dict, digest: str, todo: list, args: dict, method: str,
-                threads: Optional[int], rtol: Optional[float], atol: Optional[float],
+def write_parts(client: Any, directory: Path, manifest: dict, digest: str, todo: list, cases: Any, solver: dict,
                 update: Optional[Callable[[int, int], None]], done: int, total: int) -> None:
     """Has the workers compute and write the store's parts `todo` into `directory`, one task a part.
 
-    `done` cases are complete already; `update(done, total)` follows the cases as parts finish.
-    The workers were checked by resolve_client(client, threads) before anything was written.
-    Temporary files that a lost worker left are removed once every part is written.
+    `cases` and `solver` (method, threads, rtol, atol) are the store's; `done` cases are complete
+    already, and `update(done, total)` follows the cases as parts finish. The workers were
+    checked by resolve_client(client, threads) before anything was written. Temporary files that
+    a lost worker left are removed once every part is written.
     """
     import distributed
 
     from .store import _TEMP_RE
 
-    solver = _solver(method, rtol, atol)
-    shared_manifest, grid = _share(client, manifest, "manifest"), _share(client, args, "grid")
-    futures = [client.submit(_write_part_task, str(directory.resolve()), shared_manifest, digest, index, grid, solver,
-                             threads, _core.__version__, pure=False,
+    shared_manifest, shared_cases = _share(client, manifest, "manifest"), _share(client, cases, "cases")
+    futures = [client.submit(_write_part_task, str(directory.resolve()), shared_manifest, digest, index, shared_cases,
+                             solver, _core.__version__, pure=False,
                              key=f"liftoff-part-{index}-{digest[:8]}-{os.urandom(4).hex()}")
                for index in todo]
     try:

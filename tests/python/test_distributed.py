@@ -111,6 +111,16 @@ def test_store_on_the_cluster_is_read_by_liftoff_pandas_and_dask(client, tmp_pat
     assert_identical(table, expected)
 
 
+def test_a_waveform_store_on_the_cluster(client, tmp_path):
+    waves = [liftoff.Waveform.harmonics(8.0 + 0.25 * i, [0.004, 0.001], [1.5, 0.3 * i]) for i in range(23)]
+    out = tmp_path / "waves.parquet"
+    # Parts of 10 rows span the two robots' runs of 23 waveforms.
+    report = write_sweep(out, waveform=waves, robot=ROBOTS, chunk_size=10, progress=False, client=client)
+    assert (report.parts, report.computed) == (5, 5)
+    pd.testing.assert_frame_equal(read_sweep(out), liftoff.sweep(waveform=waves, robot=ROBOTS, progress=False),
+                                  check_exact=True)
+
+
 def test_resume_keeps_the_parts_whoever_wrote_them(client, tmp_path):
     out = tmp_path / "grid.parquet"
     expected = liftoff.sweep(F, PHI, method="exact", progress=False)
@@ -162,8 +172,8 @@ def test_the_grid_goes_to_the_cluster_once_not_once_a_task(client, tmp_path, mon
 def test_a_worker_that_cannot_see_the_directory_says_so(client, tmp_path):
     missing = tmp_path / "not-shared.parquet"
     manifest = {"parts": 1, "chunk_size": 10, "total": 10}
-    future = client.submit(_write_part_task, str(missing), manifest, "0" * 32, 0, {}, {}, None, _core.__version__,
-                           pure=False)
+    future = client.submit(_write_part_task, str(missing), manifest, "0" * 32, 0, None, {"threads": None},
+                           _core.__version__, pure=False)
     with pytest.raises(FileNotFoundError, match="no sweep dataset there as Dask worker .* sees it"):
         future.result(timeout=60)  # a hang guard: the task fails at once
 
