@@ -39,7 +39,7 @@ __all__ = [
 MIN_TASK_SIZE = 10_000
 """The fewest cases in a task by default (a task costs a few ms of Dask's own time)."""
 MAX_TASK_SIZE = 100_000
-"""The most cases in a task by default (bounds the memory of one task's rows, about 13 MB)."""
+"""The most cases in a task by default (bounds the memory of one task's rows, about 18 MB)."""
 CONNECT_TIMEOUT = 5.0
 """Seconds that connect() waits for a scheduler to answer before giving up."""
 _ROW_BYTES = _core.RESULT_BYTES_PER_CASE + 4 * 8 + 4 + 8  # results, inputs, robot, index
