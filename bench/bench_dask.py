@@ -1,6 +1,6 @@
 """liftoff on Dask against the thread pool, side by side in one run (docs/dask.md has the numbers).
 
-    .venv/bin/python bench/bench_dask.py                 # everything, about 3 minutes on 2 cores
+    .venv/bin/python bench/bench_dask.py                 # everything, about 8 minutes on 2 loaded cores
     .venv/bin/python bench/bench_dask.py --store-cases 1e6 --repeat 1   # quicker
 
 Measures, on a LocalCluster of 2 single-threaded worker processes (Nannies) against
