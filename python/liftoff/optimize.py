@@ -296,10 +296,11 @@ class _Problem:
 
     def __init__(self, family: _Family, objective: str, limits: ActuatorLimits, target: Optional[float], robot: Any,
                  method: str, threads: Optional[int], bar: _Bar, budget: int, margin: float = MARGIN,
-                 target_rtol: float = TARGET_RTOL):
+                 target_rtol: float = TARGET_RTOL, client: Any = None):
         self.family, self.objective, self.limits, self.target = family, objective, limits, target
         self.search_target = None if target is None else target * (1 - target_rtol)
         self.robot, self.method, self.threads, self.bar, self.budget = robot, method, threads, bar, budget
+        self.client = client
         s = limits.stroke
         if s is not None:  # the search's stroke, MARGIN inside the limit on both sides
             centre, half = (s[0] + s[1]) / 2, (s[1] - s[0]) / 2 * (1 - margin)
@@ -330,8 +331,13 @@ class _Problem:
             lo[i], hi[i], speed[i], accel[i] = (r["peak"] for r in rows)
         self.time["candidates"] += time.perf_counter() - start
         start = time.perf_counter()
-        cols = _core._batch(waves, robots=None if self.robot is None else [self.robot], method=self.method,
-                            threads=self.threads)
+        robots = None if self.robot is None else [self.robot]
+        if self.client is None:
+            cols = _core._batch(waves, robots=robots, method=self.method, threads=self.threads)
+        else:  # the population as tasks on the Dask cluster: the same columns, bit for bit
+            from .distributed import batch_columns
+
+            cols = batch_columns(self.client, waves, robots, self.method, self.threads, None, None, None, None)
         self.time["simulation"] += time.perf_counter() - start
         h = np.asarray(cols["h_max"], dtype=float)
         ok = (np.asarray(cols["status"]) == 0) & np.isfinite(h)
@@ -697,7 +703,8 @@ def _robot_key(robot: Any) -> tuple:
 def optimize(objective: str = "height", family: str = "harmonics", limits: Optional[ActuatorLimits] = None,
              robot: Any = None, bounds: Optional[dict] = None, terms: int = 4, knots: int = 8,
              start_at_rest: bool = True, target: Optional[float] = None, seed: int = 0, budget: int = 20000,
-             threads: Optional[int] = None, method: str = "auto", progress: bool = True) -> OptimizeResult:
+             threads: Optional[int] = None, method: str = "auto", progress: bool = True,
+             client: Any = None) -> OptimizeResult:
     """Finds the waveform of a family that is best for an objective under an actuator's limits.
 
     Args:
@@ -725,6 +732,8 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
         threads: worker threads of the batches (None: every hardware thread).
         method: the batches' method, 'auto', 'cvode' or 'exact'.
         progress: a tqdm bar in a terminal.
+        client: a dask.distributed.Client (or "auto") that evaluates each population as tasks on
+            its cluster, with the same results; None runs it on the local thread pool.
 
     Returns:
         An OptimizeResult. A target that no candidate reaches is reported in its status, not raised.
@@ -754,6 +763,10 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
     seed = _int("seed", seed, 0)
     budget = _int("budget", budget, 1)
     threads = _threads(threads)
+    if client is not None:
+        from .distributed import resolve_client
+
+        client = resolve_client(client, threads)  # its workers checked before any search
     if bounds is None:
         bounds = {}
     if not isinstance(bounds, dict):
@@ -781,7 +794,7 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
     if budget < pop:
         raise ValueError(f"budget = {budget}: below the population size {pop} of "
                          f"{'NSGA-II' if objective == 'pareto' else 'CMA-ES'} for this family")
-    common = dict(robot=robot, method=method, threads=threads)
+    common = dict(robot=robot, method=method, threads=threads, client=client)
     strict = dict(margin=2 * MARGIN, target_rtol=0.0) if family != "sine" else {}
 
     # The baseline: the best sine under the same limits, by the same search.

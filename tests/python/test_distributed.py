@@ -386,3 +386,16 @@ def test_cli_csv_and_store_on_a_running_scheduler(client, tmp_path):
     assert_identical(read_sweep(tmp_path / "x.parquet"), expected)
     csv = pd.read_csv(tmp_path / "x.csv", index_col="case")
     np.testing.assert_array_equal(csv["h_max"].to_numpy(), expected["h_max"].to_numpy())
+
+
+def test_optimize_evaluates_its_populations_on_the_cluster(client):
+    # The same seed gives the same search with client= as on the thread pool: every population's
+    # columns come back bit for bit.
+    limits = liftoff.ActuatorLimits(stroke=(-4e-3, 4e-3))
+    local = liftoff.optimize("height", "sine", limits=limits, budget=120, seed=3, progress=False, threads=1)
+    remote = liftoff.optimize("height", "sine", limits=limits, budget=120, seed=3, progress=False, client=client)
+    assert remote.evaluations == local.evaluations
+    pd.testing.assert_frame_equal(remote.history, local.history, check_exact=True)
+    assert remote.waveform.to_dict() == local.waveform.to_dict()
+    with pytest.raises(TypeError, match="client"):
+        liftoff.optimize("height", "sine", limits=limits, budget=120, progress=False, client=42)
