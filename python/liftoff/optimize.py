@@ -337,7 +337,10 @@ class _Problem:
         else:  # the population as tasks on the Dask cluster: the same columns, bit for bit
             from .distributed import batch_columns
 
-            cols = batch_columns(self.client, waves, robots, self.method, self.threads, None, None, None, None)
+            # A population is small: one task per worker thread, not the sweeps' 1e4-case tasks.
+            cores = max(1, sum(self.client.nthreads().values()))
+            cols = batch_columns(self.client, waves, robots, self.method, self.threads, None, None,
+                                 -(-len(waves) // cores), None)
         self.time["simulation"] += time.perf_counter() - start
         h = np.asarray(cols["h_max"], dtype=float)
         ok = (np.asarray(cols["status"]) == 0) & np.isfinite(h)
