@@ -312,12 +312,29 @@ def _cancel(client: Any, futures: list) -> None:
         client.cancel(pending)
 
 
+def _drain(client: Any, futures: list, take: Callable[[Any, Any], int], update: Optional[Callable[[int, int], None]],
+           total: int, done: int = 0) -> int:
+    """Hands each task's (future, result) to `take` as it finishes (it returns the cases it held),
+    follows the cases with `update(done, total)` and releases the result; cancels every task if
+    anything goes wrong, Ctrl-C included. Returns the cases done."""
+    import distributed
+
+    try:
+        for future, result in distributed.as_completed(futures, loop=client.loop, with_results=True):
+            done += take(future, result)
+            if update is not None:
+                update(done, total)
+            future.release()
+    except BaseException:
+        _cancel(client, futures)
+        raise
+    return done
+
+
 def sweep_columns(client: Any, args: dict, total: int, method: str, threads: Optional[int],
                   rtol: Optional[float], atol: Optional[float], size: Optional[int],
                   update: Optional[Callable[[int, int], None]]) -> dict:
     """The columns of the whole grid, as _core._sweep returns them, computed as tasks on the cluster."""
-    import distributed
-
     size = _size(size, "task_size")
     check_memory(total)
     solver = _solver(method, rtol, atol)
@@ -328,25 +345,20 @@ def sweep_columns(client: Any, args: dict, total: int, method: str, threads: Opt
                              key=f"liftoff-sweep-{first}-{os.urandom(4).hex()}")
                for first, count in ranges]
     out: dict = {}
-    done = 0
-    try:
-        for future, part in distributed.as_completed(futures, loop=client.loop, with_results=True):
-            if not out:
-                out = {k: np.empty(total, dtype=v.dtype) for k, v in part.items() if isinstance(v, np.ndarray)}
-                out.update(messages={}, cancelled=False, first=0, size=part["size"])
-            start = part["first"]
-            n = len(part["h_max"])
-            for key, array in out.items():
-                if isinstance(array, np.ndarray):
-                    array[start:start + n] = part[key]
-            out["messages"].update(part["messages"])
-            done += n
-            if update is not None:
-                update(done, total)
-            future.release()
-    except BaseException:
-        _cancel(client, futures)
-        raise
+
+    def take(_: Any, part: dict) -> int:
+        if not out:
+            out.update({k: np.empty(total, dtype=v.dtype) for k, v in part.items() if isinstance(v, np.ndarray)})
+            out.update(messages={}, cancelled=False, first=0, size=part["size"])
+        start = part["first"]
+        n = len(part["h_max"])
+        for key, array in out.items():
+            if isinstance(array, np.ndarray):
+                array[start:start + n] = part[key]
+        out["messages"].update(part["messages"])
+        return n
+
+    _drain(client, futures, take, update, total)
     if not out:  # an empty grid: no task ran
         return _core._sweep(**args, **solver, threads=1, first=0, count=0)
     out["messages"] = dict(sorted(out["messages"].items()))
@@ -425,8 +437,6 @@ def batch_columns(client: Any, waves: list, robots: Optional[list], method: str,
 
     A task takes a slice of the waveforms for every robot, about `size` rows.
     """
-    import distributed
-
     size = _size(size, "task_size")
     solver = _solver(method, rtol, atol)
     n_robots, n_waves = len(robots) if robots else 1, len(waves)
@@ -439,26 +449,21 @@ def batch_columns(client: Any, waves: list, robots: Optional[list], method: str,
                              key=f"liftoff-batch-{a}-{os.urandom(4).hex()}") for a, n in slices]
     start_of = {future.key: a for future, (a, _) in zip(futures, slices)}
     out: dict = {}
-    done = 0
-    try:
-        for future, part in distributed.as_completed(futures, loop=client.loop, with_results=True):
-            if not out:
-                out = {k: np.empty(total, dtype=v.dtype) for k, v in part.items() if isinstance(v, np.ndarray)}
-                out.update(messages={}, cancelled=False, first=0)
-            a, n = start_of[future.key], len(part["waveform"]) // n_robots
-            # Row r * n + j of the task is robot r, waveform a + j: row r * n_waves + a + j of the batch.
-            rows = (np.arange(n_robots)[:, None] * n_waves + np.arange(a, a + n)[None, :]).ravel()
-            for key, array in out.items():
-                if isinstance(array, np.ndarray):
-                    array[rows] = part[key]
-            out["messages"].update({int(rows[row]): text for row, text in part["messages"].items()})
-            done += len(rows)
-            if update is not None:
-                update(done, total)
-            future.release()
-    except BaseException:
-        _cancel(client, futures)
-        raise
+
+    def take(future: Any, part: dict) -> int:
+        if not out:
+            out.update({k: np.empty(total, dtype=v.dtype) for k, v in part.items() if isinstance(v, np.ndarray)})
+            out.update(messages={}, cancelled=False, first=0)
+        a, n = start_of[future.key], len(part["waveform"]) // n_robots
+        # Row r * n + j of the task is robot r, waveform a + j: row r * n_waves + a + j of the batch.
+        rows = (np.arange(n_robots)[:, None] * n_waves + np.arange(a, a + n)[None, :]).ravel()
+        for key, array in out.items():
+            if isinstance(array, np.ndarray):
+                array[rows] = part[key]
+        out["messages"].update({int(rows[row]): text for row, text in part["messages"].items()})
+        return len(rows)
+
+    _drain(client, futures, take, update, total)
     index = np.arange(total)
     out["robot"] = (index // n_waves).astype(out["robot"].dtype)
     out["waveform"] = (index % n_waves).astype(out["waveform"].dtype)
@@ -486,8 +491,6 @@ def write_parts(client: Any, directory: Path, manifest: dict, digest: str, todo:
     checked by resolve_client(client, threads) before anything was written. Temporary files that
     a lost worker left are removed once every part is written.
     """
-    import distributed
-
     from .store import _TEMP_RE
 
     shared_manifest, shared_cases = _share(client, manifest, "manifest"), _share(client, cases, "cases")
@@ -495,15 +498,7 @@ def write_parts(client: Any, directory: Path, manifest: dict, digest: str, todo:
                              solver, _core.__version__, pure=False,
                              key=f"liftoff-part-{index}-{digest[:8]}-{os.urandom(4).hex()}")
                for index in todo]
-    try:
-        for future, count in distributed.as_completed(futures, loop=client.loop, with_results=True):
-            done += count
-            if update is not None:
-                update(done, total)
-            future.release()
-    except BaseException:
-        _cancel(client, futures)
-        raise
+    _drain(client, futures, lambda _, count: count, update, total, done)
     for entry in os.listdir(directory):
         if _TEMP_RE.match(entry):
             (directory / entry).unlink(missing_ok=True)
