@@ -74,7 +74,8 @@ sanitized_ctest() {
 
 # The libFuzzer target (fuzz/) under ASan+UBSan for about 60 s; fails on a crash, a sanitizer
 # report, a leak or a case running past 10 s. The corpus lives in build/fuzz/corpus (not
-# committed), seeded at run time; a failing input lands in build/fuzz/artifacts/.
+# committed), seeded at run time, also with fuzz/regressions/ (inputs that once failed); a
+# failing input lands in build/fuzz/artifacts/.
 fuzz() {
   local dir=$ROOT/build/fuzz
   log "fuzz: simulate and run_sweep under libFuzzer + address,undefined for 60 s"
@@ -84,6 +85,7 @@ fuzz() {
   mkdir -p "$dir/corpus" "$dir/artifacts"
   head -c 256 /dev/zero >"$dir/corpus/seed-edges"                  # selector 0: raw zero bits
   printf '\x90%.0s' $(seq 256) >"$dir/corpus/seed-paper"           # selector 0x90: the paper's values
+  cp "$ROOT"/fuzz/regressions/* "$dir/corpus/"                       # inputs that once failed
   if ! "$dir/fuzz/fuzz_simulate" -max_total_time=60 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
       -artifact_prefix="$dir/artifacts/" "$dir/corpus" >"$dir/fuzz.log" 2>&1; then
     tail -n 80 "$dir/fuzz.log"

@@ -160,11 +160,12 @@ LimitReport check_limits(const RobotParams& robot, const Waveform& waveform, con
                          const SolverOptions& options) {
   LimitReport r = check_limits(waveform, limits);
   robot.validate();
-  // The case to the stop, with its motor and rows T / 20000 apart for the first times.
+  // The case to the stop, with its motor and rows T / 20000 apart for the first times: that
+  // spacing whatever options.sample_interval says, so the rows (and the cost) stay bounded.
   SolverOptions o = options;
   o.motor = true;
   o.trajectory = true;
-  o.sample_interval = std::min(options.sample_interval, waveform.duration() / 20000.0);
+  o.sample_interval = waveform.duration() / 20000.0;
   o.time_after_stop = std::min(options.time_after_stop, o.sample_interval);
   const JumpResult res = simulate(robot, waveform, o);
   const Trajectory& tr = res.trajectory;

@@ -70,6 +70,13 @@ TEST_CASE("force and power limits: impulses break them at once, a rest-to-rest d
   CHECK(f.t_first >= 0.0);
   CHECK(f.t_first <= f.t_peak);
   CHECK(f.t_peak <= smooth.duration());
+  // The rows are T / 20000 apart whatever the options' sample_interval: a 1 ns interval (which
+  // once made the fuzzer's case record 3 million rows) gives the same first time and peak time.
+  SolverOptions fine;
+  fine.sample_interval = 1e-9;
+  const LimitCheck& g = *check_limits(robot, Waveform(smooth), lim, fine).find("force");
+  CHECK(g.t_first == f.t_first);
+  CHECK(g.t_peak == f.t_peak);
 }
 
 TEST_CASE("bad limits are refused with their name and value", "[limits][validation]") {
