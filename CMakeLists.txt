@@ -36,6 +36,7 @@ add_library(liftoff_core
   src/model/model.cpp
   src/model/ppoly.cpp
   src/model/robot.cpp
+  src/model/substrate.cpp
   src/model/waveform.cpp
   src/cvode/cvode_solver.cpp
   src/exact/exact_power.cpp
@@ -49,6 +50,10 @@ add_library(liftoff_core
   src/simulate/recorder.cpp
   src/simulate/result.cpp
   src/simulate/simulate.cpp
+  src/substrate/compliant.cpp
+  src/substrate/granular.cpp
+  src/substrate/registry.cpp
+  src/substrate/substrate_solver.cpp
   src/sweep/batch.cpp
   src/sweep/min_amplitude.cpp
   src/sweep/sweep.cpp

@@ -83,6 +83,8 @@ struct Trajectory {
   std::vector<double> f_motor;  ///< motor force on the actuator mass F_m = m_a (x'' + x_a'' + g) [N]
   std::vector<double> p_motor;  ///< motor power P_m = F_m x_a' [W]
   std::vector<std::uint8_t> on_ground;  ///< 1 on the ground, 0 airborne
+  std::vector<double> substrate_x;  ///< the substrate's state: platform y_s (compliant) or foot depth z (granular) [m]; empty on rigid ground
+  std::vector<double> substrate_v;  ///< its rate: y_s' or z' [m/s]; empty on rigid ground
 
   /// Number of rows.
   std::size_t size() const { return t.size(); }
@@ -119,6 +121,9 @@ struct JumpResult {
   double positive_work = 0.0;    ///< integral of max(P_m, 0) plus every positive impulse work: what the motor supplies [J]
   double efficiency = 0.0;       ///< m g h_max / positive_work (0 without lift-off) [-]
   int n_impulses = 0;            ///< number of jumps of x_a' (start, stop, breakpoints)
+  double z_max = 0.0;            ///< deepest point of the substrate below the original surface: the foot's depth (granular), the platform's -y_s (compliant), 0 on rigid ground [m]
+  double substrate_work = 0.0;   ///< work of the robot's spring on the substrate while the actuator runs, impulses left out [J]
+  double platform_peak = nan;    ///< compliant: the platform's largest displacement from its rest under the robot [m]; NaN otherwise
   double t_end = nan;            ///< time the case ended [s]
   Status status = Status::ok;    ///< ok, or why the case did not finish
   std::string message;           ///< solver message when status is solver_failure; else empty

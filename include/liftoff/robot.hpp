@@ -3,6 +3,8 @@
 
 #include <optional>
 
+#include "liftoff/substrate.hpp"
+
 namespace liftoff {
 
 /// Physical parameters of the mass-spring robot, in SI units; defaults are the paper's robot.
@@ -14,6 +16,7 @@ struct RobotParams {
   std::optional<double> c;           ///< damping coefficient [N s/m]; exactly one of zeta and c is set
   double g = 0.276 * 9.81;           ///< effective gravity along the incline [m/s^2]
   double e = 0.8;                    ///< coefficient of restitution at touchdown [-], in [0, 1]
+  Substrate substrate;               ///< what the spring stands on; rigid ground by default
 
   /// Throws InvalidArgument naming the first bad field and its value.
   void validate() const;

@@ -99,6 +99,9 @@ struct SweepResult {
   std::vector<double> positive_work;     ///< the motor's positive work, impulses included [J]
   std::vector<double> efficiency;        ///< m g h_max / positive_work [-]
   std::vector<std::int32_t> n_impulses;  ///< jumps of x_a' [-]
+  std::vector<double> z_max;             ///< the substrate's deepest point below the original surface [m]
+  std::vector<double> substrate_work;    ///< the robot's work on the substrate over [0, T] [J]
+  std::vector<double> platform_peak;     ///< a compliant platform's largest displacement [m]; NaN otherwise
   std::vector<double> t_end;             ///< time the case ended [s]
   std::vector<Status> status;            ///< ok or why the case did not finish (one byte)
   std::vector<std::uint32_t> steps;      ///< integrator steps (closed-form evaluations for exact) [-]
@@ -108,7 +111,7 @@ struct SweepResult {
   bool cancelled = false;                ///< true if the cancel flag stopped the sweep early
 
   /// Bytes of column storage per case [bytes] (messages not counted).
-  static constexpr std::size_t bytes_per_case = 15 * sizeof(double) + 2 * sizeof(std::int32_t) +
+  static constexpr std::size_t bytes_per_case = 18 * sizeof(double) + 2 * sizeof(std::int32_t) +
                                                 sizeof(Mode) + sizeof(Status) + sizeof(std::uint32_t) +
                                                 sizeof(std::uint8_t);
   /// Number of rows.

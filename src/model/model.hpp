@@ -9,6 +9,7 @@
 #include "liftoff/actuation.hpp"
 #include "liftoff/result.hpp"
 #include "liftoff/robot.hpp"
+#include "liftoff/substrate.hpp"
 #include "liftoff/waveform.hpp"
 
 namespace liftoff::detail {
@@ -37,6 +38,14 @@ struct Model {
   const Waveform* wave = nullptr;
   // A general waveform's x_a'(0+) and x_a'(T-), which every case reads several times.
   double wave_v_start = 0.0, wave_v_stop = 0.0;
+  // The substrate (null on rigid ground). The spring's lower end, its base, is at rest at 0 on
+  // rigid ground; on a substrate it moves, and the substrate solver keeps base_* (and the
+  // substrate's own state for the trajectory's rows, sub_*) at the time it hands the recorder
+  // and the motor meter, on its own copy of the model. Every force of the spring reads them.
+  const Substrate* substrate = nullptr;
+  double base_x = 0.0, base_v = 0.0, base_a = 0.0;  // [m], [m/s], [m/s^2]
+  double sub_x = 0.0, sub_v = 0.0;                   // y_s, y_s' (compliant) or z, z' (granular)
+  double ground_rate = 0.0;  // the substrate's fastest angular rate on the ground [1/s] (0: rigid)
 
   /// A case driven by a waveform: the sine's own fields, or `wave` for another family (which
   /// must outlive the model).
@@ -91,8 +100,11 @@ struct Model {
 
   /// Total external force on the robot: spring and damper on the ground, and gravity [N].
   double f_ext(double x, double v, bool ground) const {
-    return (ground ? -(k * x + c * v) : 0.0) - m * g;
+    return (ground ? -(k * (x - base_x) + c * (v - base_v)) : 0.0) - m * g;
   }
+  /// The rate of the spring-damper force on the ground over m, given x'' = a [m/s^3]: the jerk's
+  /// part from the ground (x''' = -(m_a/m) x_a''' - this).
+  double ground_jerk(double v, double a) const { return c_m * (a - base_a) + k_m * (v - base_v); }
   /// x'' from Eq. 1 [m/s^2].
   double accel(double t, double x, double v, Phase p) const {
     if (wave) return accel_of(x, v, p, wave_at(t, p.running).a);
@@ -148,7 +160,7 @@ struct Model {
   double p_def_rate_of(double x, double v, Phase p, const Derivatives& d) const {
     const double xa1 = p.running ? d.v : 0.0, xa2 = p.running ? d.a : 0.0, xa3 = p.running ? d.j : 0.0;
     const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
-    const double j = -ma_m * xa3 - (p.ground ? c_m * a + k_m * v : 0.0);
+    const double j = -ma_m * xa3 - (p.ground ? ground_jerk(v, a) : 0.0);
     const double vA = v + xa1, aA = a + xa2, jA = j + xa3;
     return m_p * (j * v + a * a) + m_a * (jA * vA + aA * aA);
   }
@@ -163,7 +175,7 @@ struct Model {
     const double s = p.running ? sin_th : 0.0, co = p.running ? cos_th : 0.0;
     const double xa1 = A * w * co, xa2 = -A * w * w * s, xa3 = -A * w * w * w * co;
     const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
-    const double j = -ma_m * xa3 - (p.ground ? c_m * a + k_m * v : 0.0);
+    const double j = -ma_m * xa3 - (p.ground ? ground_jerk(v, a) : 0.0);
     const double vA = v + xa1, aA = a + xa2, jA = j + xa3;
     return m_p * (j * v + a * a) + m_a * (jA * vA + aA * aA);
   }
@@ -208,7 +220,7 @@ struct Model {
  private:
   explicit Model(const RobotParams& robot)
       : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()), g(robot.g), e(robot.e),
-        ma_m(m_a / m), c_m(c / m), k_m(k / m) {}
+        ma_m(m_a / m), c_m(c / m), k_m(k / m), substrate(robot.substrate.rigid() ? nullptr : &robot.substrate) {}
   void set_sine(const Actuation& act) {
     A = act.amplitude;
     w = act.omega();

@@ -23,6 +23,7 @@ void RobotParams::validate() const {
   // Derived values can overflow even when every field is finite (e.g. k = 1e300, m = 1e300).
   require_finite("c (derived from zeta)", damping());
   require_positive("f0 (derived from k and m)", natural_frequency());
+  substrate.validate();
 }
 
 double RobotParams::damping() const {

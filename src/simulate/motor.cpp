@@ -97,7 +97,7 @@ MotorMeter::MotorMeter(const Model& M, double rel_tol, long budget)
   const double w_wave = M.wave ? 2.0 * M_PI / M.wave->time_scale() : M.w;
   const double sigma = 0.5 * M.c_m, w0 = std::sqrt(M.k_m);
   const double w_ground = std::fmax(w0, sigma + std::sqrt(std::fmax(sigma * sigma - w0 * w0, 0.0)));
-  rate_ground_ = w_wave + std::fmax(w_wave, w_ground);
+  rate_ground_ = w_wave + std::fmax(w_wave, std::fmax(w_ground, M.ground_rate));
   rate_air_ = 2.0 * w_wave;
 }
 
@@ -117,8 +117,10 @@ MotorPoint MotorMeter::at(double t, State s, bool ground, const Derivatives& d) 
   double F, dF;
   if (ground) {
     const double a = M.accel_of(s.x, s.v, Phase{true, true}, d.a);
-    F = M.m_a * ((1.0 - M.ma_m) * d.a - (M.k * s.x + M.c * s.v) / M.m);
-    dF = M.m_a * ((1.0 - M.ma_m) * d.j - (M.k * s.v + M.c * a) / M.m);
+    // The spring's stretch and its rate from its base (at rest at 0 on rigid ground).
+    const double dx = s.x - M.base_x, dv = s.v - M.base_v, da = a - M.base_a;
+    F = M.m_a * ((1.0 - M.ma_m) * d.a - (M.k * dx + M.c * dv) / M.m);
+    dF = M.m_a * ((1.0 - M.ma_m) * d.j - (M.k * dv + M.c * da) / M.m);
   } else {
     F = mu_ * d.a;
     dF = mu_ * d.j;

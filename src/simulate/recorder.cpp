@@ -42,6 +42,10 @@ void Recorder::sample(double t, State s, Phase p, int piece) {
   tr.f_motor.push_back(f);
   tr.p_motor.push_back(f * xa_dot);
   tr.on_ground.push_back(p.ground ? 1 : 0);
+  if (model_.substrate) {  // the substrate solver keeps the model's substrate state at t
+    tr.substrate_x.push_back(model_.sub_x);
+    tr.substrate_v.push_back(model_.sub_v);
+  }
   ++next_sample_;
 }
 
@@ -69,6 +73,10 @@ void Recorder::sample_wave(double t, State s, Phase p, int piece) {
   tr.f_motor.push_back(f);
   tr.p_motor.push_back(f * d.v);
   tr.on_ground.push_back(p.ground ? 1 : 0);
+  if (model_.substrate) {  // the substrate solver keeps the model's substrate state at t
+    tr.substrate_x.push_back(model_.sub_x);
+    tr.substrate_v.push_back(model_.sub_v);
+  }
   ++next_sample_;
 }
 

@@ -3,7 +3,7 @@
 namespace liftoff {
 
 void Trajectory::clear() {
-  for (auto* column : {&t, &x, &v, &x_a, &xa_dot, &xA_dot, &p_def, &p_def_lab, &p_ext, &f_motor, &p_motor}) column->clear();
+  for (auto* column : {&t, &x, &v, &x_a, &xa_dot, &xA_dot, &p_def, &p_def_lab, &p_ext, &f_motor, &p_motor, &substrate_x, &substrate_v}) column->clear();
   on_ground.clear();
 }
 
@@ -29,6 +29,9 @@ void JumpResult::clear() {
   positive_work = defaults_of_scalars.positive_work;
   efficiency = defaults_of_scalars.efficiency;
   n_impulses = defaults_of_scalars.n_impulses;
+  z_max = defaults_of_scalars.z_max;
+  substrate_work = defaults_of_scalars.substrate_work;
+  platform_peak = defaults_of_scalars.platform_peak;
   t_end = defaults_of_scalars.t_end;
   status = defaults_of_scalars.status;
   stats = defaults_of_scalars.stats;

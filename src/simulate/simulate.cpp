@@ -2,12 +2,14 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include "model/check.hpp"
 #include "cvode/cvode_solver.hpp"
 #include "exact/exact_solver.hpp"
 #include "liftoff/error.hpp"
 #include "model/model.hpp"
+#include "substrate/substrate_solver.hpp"
 
 namespace liftoff {
 
@@ -34,6 +36,7 @@ struct Simulator::Impl {
   SolverOptions options;
   std::unique_ptr<detail::CvodeSolver> cvode;
   std::unique_ptr<detail::ExactSolver> exact;
+  std::unique_ptr<detail::SubstrateSolver> substrate;  // made at the first case on a substrate
 
   // The trajectory length is known in advance: refuse one that could not be stored.
   void check_trajectory(const detail::Model& model) const {
@@ -43,11 +46,23 @@ struct Simulator::Impl {
       detail::fail_parameter("sample_interval", options.sample_interval, "gives more than 1e8 trajectory rows for this case");
   }
   // The method for a case: auto takes the closed forms, which every waveform family has on rigid
-  // ground, the only ground so far (the sine in exact_solver.cpp, the others in exact_wave.cpp).
-  Method resolve() const { return options.method == Method::automatic ? Method::exact : options.method; }
+  // ground (the sine in exact_solver.cpp, the others in exact_wave.cpp), and CVODE on a
+  // substrate, which has none.
+  Method resolve(const RobotParams& robot) const {
+    if (!robot.substrate.rigid()) {
+      if (options.method == Method::exact)
+        throw InvalidArgument(std::string("method = exact: the ") + robot.substrate.name() +
+                              " substrate has no closed forms; use cvode or auto");
+      return Method::cvode;
+    }
+    return options.method == Method::automatic ? Method::exact : options.method;
+  }
   void run(const detail::Model& model, Method method, int n_impulses, JumpResult& out) {
     check_trajectory(model);
-    if (method == Method::exact) {
+    if (model.substrate) {
+      if (!substrate) substrate = std::make_unique<detail::SubstrateSolver>(options);
+      substrate->run(model, out);
+    } else if (method == Method::exact) {
       exact->run(model, out);
     } else {
       if (!cvode) cvode = std::make_unique<detail::CvodeSolver>(options);  // auto's first CVODE case
@@ -76,14 +91,14 @@ void Simulator::run(const RobotParams& robot, const Actuation& actuation, JumpRe
   robot.validate();
   actuation.validate();
   const detail::Model model(robot, actuation);
-  impl_->run(model, impl_->resolve(), model.sine_impulses(), out);
+  impl_->run(model, impl_->resolve(robot), model.sine_impulses(), out);
 }
 
 void Simulator::run(const RobotParams& robot, const Waveform& waveform, JumpResult& out) {
   robot.validate();
   waveform.validate();
   const detail::Model model(robot, waveform);
-  impl_->run(model, impl_->resolve(), waveform.n_impulses(), out);
+  impl_->run(model, impl_->resolve(robot), waveform.n_impulses(), out);
 }
 
 JumpResult Simulator::run(const RobotParams& robot, const Waveform& waveform) {

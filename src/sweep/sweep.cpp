@@ -99,6 +99,9 @@ void store_row(const JumpResult& r, std::size_t row, SweepResult& out) {
   out.positive_work[row] = r.positive_work;
   out.efficiency[row] = r.efficiency;
   out.n_impulses[row] = r.n_impulses;
+  out.z_max[row] = r.z_max;
+  out.substrate_work[row] = r.substrate_work;
+  out.platform_peak[row] = r.platform_peak;
   out.t_end[row] = r.t_end;
   out.status[row] = r.status;
   out.steps[row] = std::uint32_t(std::min<long>(r.stats.steps, std::numeric_limits<std::uint32_t>::max()));
@@ -204,7 +207,8 @@ int SweepOptions::worker_count() const {
 void SweepResult::reset(std::size_t first_index, std::size_t rows) {
   first = first_index;
   for (auto* c : {&h_max, &t_first_liftoff, &t_liftoff, &v_takeoff, &flight_time, &h_tof, &peak_power, &peak_power_lab, &work,
-                  &peak_force, &peak_motor_power, &motor_work, &positive_work, &efficiency, &t_end})
+                  &peak_force, &peak_motor_power, &motor_work, &positive_work, &efficiency, &z_max,
+                  &substrate_work, &platform_peak, &t_end})
     c->assign(rows, std::numeric_limits<double>::quiet_NaN());
   n_flights.assign(rows, 0);
   n_impulses.assign(rows, 0);
@@ -226,7 +230,9 @@ bool bitwise_equal(const SweepResult& a, const SweepResult& b) {
          same_bytes(a.work, b.work) && same_bytes(a.peak_force, b.peak_force) &&
          same_bytes(a.peak_motor_power, b.peak_motor_power) && same_bytes(a.motor_work, b.motor_work) &&
          same_bytes(a.positive_work, b.positive_work) && same_bytes(a.efficiency, b.efficiency) &&
-         same_bytes(a.n_impulses, b.n_impulses) && same_bytes(a.t_end, b.t_end) &&
+         same_bytes(a.n_impulses, b.n_impulses) && same_bytes(a.z_max, b.z_max) &&
+         same_bytes(a.substrate_work, b.substrate_work) && same_bytes(a.platform_peak, b.platform_peak) &&
+         same_bytes(a.t_end, b.t_end) &&
          same_bytes(a.status, b.status) && same_bytes(a.steps, b.steps) && same_bytes(a.done, b.done) &&
          a.messages == b.messages;
 }

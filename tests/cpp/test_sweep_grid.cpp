@@ -197,9 +197,9 @@ TEST_CASE("a grid far beyond memory is refused before anything is allocated", "[
   CHECK(out.n_done == 3);
 }
 
-TEST_CASE("results take under 140 bytes per case", "[sweep][memory]") {
-  // 15 doubles (the paper's fields, the two peak powers and the motor's five), the flight and
-  // impulse counts, mode, status, steps and the done flag: 1e7 cases in 1.35 GB, more through
-  // sweep_chunks.
-  STATIC_REQUIRE(liftoff::SweepResult::bytes_per_case == 135);
+TEST_CASE("results take under 160 bytes per case", "[sweep][memory]") {
+  // 18 doubles (the paper's fields, the two peak powers, the motor's five and the substrate's
+  // three), the flight and impulse counts, mode, status, steps and the done flag: 1e7 cases in
+  // 1.59 GB, more through sweep_chunks.
+  STATIC_REQUIRE(liftoff::SweepResult::bytes_per_case == 159);
 }

@@ -1,0 +1,107 @@
+// A compliant platform (MODEL.md, "Substrates"): mass m_s on a spring k_s and damper c_s, with y_s
+// from its own unloaded equilibrium. States: x, v, y_s, y_s', W.
+//   contact:  m_s y_s'' = -k_s y_s - c_s y_s' - F_s,  F_s = -k (x - y_s) - c (x' - y_s')
+//   air:      m_s y_s'' = -k_s y_s - c_s y_s'
+//   switch:   gap = x - y_s; lift-off where it crosses 0 upward, touchdown downward
+//   touchdown: m v + m_s u conserved, the closing speed v - u scaled by e
+//   extremes:  y_s' = 0 (either way), a root that only reads y_s
+
+#include <algorithm>
+#include <cmath>
+
+#include "substrate/ground_dynamics.hpp"
+
+namespace liftoff::detail {
+
+namespace {
+
+class Compliant final : public GroundDynamics {
+ public:
+  int size() const override { return 5; }
+  // One extra root, y_s' = 0, only to catch the platform's extremes between steps.
+  int extra_roots() const override { return 1; }
+  void roots(const Model&, const double* y, bool, double* g) const override { g[0] = y[kSub + 1]; }
+  void directions(bool, int* dir) const override { dir[0] = 0; }
+  bool on_root(const Model&, int, const double* y, bool) override {
+    observe(y);
+    return false;
+  }
+  bool stiff() const override { return false; }
+  double ground_rate(const Model& M) const override {
+    // Gershgorin's bound on the coupled pair's frequencies: w^2 <= k/m + (k + k_s)/m_s.
+    const CompliantPlatform& p = *M.substrate->compliant();
+    return std::sqrt(M.k_m + (M.k + p.k_s) / p.m_s);
+  }
+
+  void start(const Model& M, State rest, double* y) override {
+    const CompliantPlatform& p = *M.substrate->compliant();
+    m_s_ = p.m_s;
+    k_s_ = p.k_s;
+    c_s_ = p.damping();
+    // At rest the platform carries the robot's weight: y_s = -m g / k_s, the robot on top.
+    const double ys = -M.m * M.g / k_s_;
+    y[kX] = rest.x + ys;
+    y[kV] = rest.v;
+    y[kSub] = ys;
+    y[kSub + 1] = 0.0;
+    y[kSub + 2] = 0.0;
+    y0_ = ys;
+    deepest_ = -ys;
+    peak_ = 0.0;
+  }
+  double gap(const double* y) const override { return y[kX] - y[kSub]; }
+  void touch_down(const Model& M, double* y) override {
+    const double v = y[kV], u = y[kSub + 1];
+    const double closing = M.e * (v - u);
+    const double momentum = M.m * v + m_s_ * u;
+    const double v_after = (momentum + m_s_ * closing) / (M.m + m_s_);
+    y[kV] = v_after;
+    y[kSub + 1] = v_after - closing;
+  }
+  double rhs(const Model& M, const double* y, bool contact, bool work, double* ydot) const override {
+    const double ys = y[kSub], u = y[kSub + 1];
+    const double fs = contact ? -(M.k * (y[kX] - ys) + M.c * (y[kV] - u)) : 0.0;
+    ydot[kX] = y[kV];
+    ydot[kSub] = u;
+    ydot[kSub + 1] = (-k_s_ * ys - c_s_ * u - fs) / m_s_;
+    // The robot's spring pushes the platform with -F_s at its velocity u.
+    ydot[kSub + 2] = work ? -fs * u : 0.0;
+    return fs;
+  }
+  double lift_margin(const Model& M, const double* y) const override {
+    // E = m v^2/2 + m_s u^2/2 + k (x - y_s)^2/2 + k_s y_s^2/2 + m g x never grows unforced, and at
+    // a lift-off (x = y_s) it is at least min_y (k_s y^2/2 + m g y) = -(m g)^2 / (2 k_s).
+    const double v = y[kV], u = y[kSub + 1], d = y[kX] - y[kSub], ys = y[kSub];
+    const double e = 0.5 * M.m * v * v + 0.5 * m_s_ * u * u + 0.5 * M.k * d * d + 0.5 * k_s_ * ys * ys + M.m * M.g * y[kX];
+    const double w = M.m * M.g;
+    return e + 0.5 * w * w / k_s_;
+  }
+  void place(Model& M, const double* y, bool contact, double a) const override {
+    const double ys = y[kSub], u = y[kSub + 1];
+    M.base_x = ys;
+    M.base_v = u;
+    const double fs = contact ? -(M.k * (y[kX] - ys) + M.c * (y[kV] - u)) : 0.0;
+    M.base_a = (-k_s_ * ys - c_s_ * u - fs) / m_s_;
+    (void)a;
+    M.sub_x = ys;
+    M.sub_v = u;
+  }
+  void observe(const double* y) override {
+    deepest_ = std::max(deepest_, -y[kSub]);
+    peak_ = std::max(peak_, std::fabs(y[kSub] - y0_));
+  }
+  void write(JumpResult& out) const override {
+    out.z_max = deepest_;
+    out.platform_peak = peak_;
+  }
+
+ private:
+  double m_s_ = 1.0, k_s_ = 1.0, c_s_ = 0.0;
+  double y0_ = 0.0, deepest_ = 0.0, peak_ = 0.0;
+};
+
+}  // namespace
+
+std::unique_ptr<GroundDynamics> make_compliant_dynamics() { return std::make_unique<Compliant>(); }
+
+}  // namespace liftoff::detail

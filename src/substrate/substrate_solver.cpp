@@ -1,0 +1,336 @@
+#include "substrate/substrate_solver.hpp"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "simulate/recorder.hpp"
+
+namespace liftoff::detail {
+
+namespace {
+constexpr double kInactive = 1.0;     // value of a root slot that cannot fire in this phase
+constexpr long kMaxRootSearch = 10000;  // as in cvode_solver.cpp: a root search that does not end fails the step
+constexpr int kMaxExtraRoots = 4;
+}  // namespace
+
+SubstrateSolver::SubstrateSolver(const SolverOptions& options) : options_(options) {
+  ctx_ = sundials::make_context();
+}
+
+SubstrateSolver::~SubstrateSolver() = default;
+
+SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& substrate) {
+  using namespace sundials;
+  Integrator& it = integrators_[substrate.parameters().index()];
+  if (it.mem) return it;
+  it.dynamics = make_ground_dynamics(substrate);
+  it.n = it.dynamics->size();
+  it.roots = kOwnRoots + it.dynamics->extra_roots();
+  SUNContext ctx = ctx_.get();
+  it.y.reset(check_created(N_VNew_Serial(it.n, ctx), "N_VNew_Serial"));
+  it.dky.reset(check_created(N_VNew_Serial(it.n, ctx), "N_VNew_Serial"));
+  it.scratch.reset(check_created(N_VNew_Serial(it.n, ctx), "N_VNew_Serial"));
+  N_VConst(0.0, it.y.get());
+  const bool stiff = it.dynamics->stiff();
+  it.mem.reset(check_created(CVodeCreate(stiff ? CV_BDF : CV_ADAMS, ctx), "CVodeCreate"));
+  void* mem = it.mem.get();
+  check(CVodeInit(mem, rhs, 0.0, it.y.get()), "CVodeInit");
+  check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+#if SUNDIALS_VERSION_MAJOR < 7
+  check(CVodeSetErrHandlerFn(mem, on_error, this), "CVodeSetErrHandlerFn");
+#endif
+  check(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
+  check(CVodeRootInit(mem, it.roots, roots), "CVodeRootInit");
+  check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+  check(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
+  if (stiff) {
+    // Intrusion relaxes at (k + k_g) / c, far faster than the drive: BDF with Newton iterations
+    // on a dense Jacobian, which CVODE forms by differences (a handful of states).
+    it.jac.reset(check_created(SUNDenseMatrix(it.n, it.n, ctx), "SUNDenseMatrix"));
+    it.ls.reset(check_created(SUNLinSol_Dense(it.y.get(), it.jac.get(), ctx), "SUNLinSol_Dense"));
+    check(CVodeSetLinearSolver(mem, it.ls.get(), it.jac.get()), "CVodeSetLinearSolver");
+  } else {
+    it.nls.reset(check_created(SUNNonlinSol_FixedPoint(it.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
+    check(CVodeSetNonlinearSolver(mem, it.nls.get()), "CVodeSetNonlinearSolver");
+  }
+  return it;
+}
+
+double SubstrateSolver::actuator_accel(double t) {
+  if (!phase_.running) return 0.0;
+  const Model& M = *model_;
+  angle_.at(M, t);
+  return M.wave ? angle_.d.a : -M.A * M.w * M.w * angle_.sin;
+}
+
+double SubstrateSolver::derivatives(double t, const double* y, double* ydot) {
+  const Model& M = *model_;
+  const double xa2 = actuator_accel(t);
+  const double fs = it_->dynamics->rhs(M, y, phase_.ground, phase_.running, ydot);
+  const double a = -M.ma_m * xa2 + fs / M.m - M.g;
+  ydot[kV] = a;
+  return a;
+}
+
+int SubstrateSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept {
+  auto& s = *static_cast<SubstrateSolver*>(self);
+  s.root_calls_ = 0;
+  sunrealtype* dv = N_VGetArrayPointer(ydot);
+  s.derivatives(t, N_VGetArrayPointer(y), dv);
+  for (int i = 0; i < s.it_->n; ++i)
+    if (!std::isfinite(dv[i])) return 1;  // recoverable: CVODE retries with a smaller step
+  return 0;
+}
+
+State SubstrateSolver::place(double t, const double* y) {
+  sunrealtype* d = N_VGetArrayPointer(it_->scratch.get());
+  const double a = derivatives(t, y, d);
+  it_->dynamics->place(*model_, y, phase_.ground, a);
+  return State{y[kX], y[kV]};
+}
+
+int SubstrateSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) noexcept {
+  auto& s = *static_cast<SubstrateSolver*>(self);
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  const State st = s.place(t, yv);
+  const Model& M = *s.model_;
+  const Phase p = s.phase_;
+  GroundDynamics& dyn = *s.it_->dynamics;
+  g[kContact] = dyn.gap(yv);
+  g[kVelocity] = p.ground ? kInactive : st.v;
+  g[kPower] = p.running ? M.p_def_rate(st.x, st.v, p, s.angle_) : kInactive;
+  g[kEnergy] = p.ground && !p.running ? dyn.lift_margin(M, yv) : kInactive;
+  dyn.roots(M, yv, p.ground, g + kOwnRoots);
+  for (int i = 0; i < s.it_->roots; ++i) {
+    if (!std::isfinite(g[i])) return -1;
+    if (g[i] != 0.0 && std::fabs(g[i]) < std::numeric_limits<double>::min())
+      g[i] = std::copysign(std::numeric_limits<double>::min(), g[i]);
+  }
+  if (++s.root_calls_ > kMaxRootSearch) {
+    s.root_search_cut_ = true;
+    return -1;
+  }
+  return 0;
+}
+
+void SubstrateSolver::on_error(int, const char*, const char* function, char* msg, void* self) noexcept {
+  try {
+    static_cast<SubstrateSolver*>(self)->error_ = std::string(function) + ": " + msg;
+  } catch (...) {
+  }
+}
+
+State SubstrateSolver::interpolate(double t) {
+  sundials::check(CVodeGetDky(it_->mem.get(), t, 0, it_->dky.get()), "CVodeGetDky");
+  return place(t, N_VGetArrayPointer(it_->dky.get()));
+}
+
+void SubstrateSolver::harvest_stats(SolverStats& stats) {
+  long n = 0;
+  void* mem = it_->mem.get();
+  CVodeGetNumSteps(mem, &n);
+  stats.steps += n;
+  CVodeGetNumRhsEvals(mem, &n);
+  stats.rhs_evals += n;
+  CVodeGetNumGEvals(mem, &n);
+  stats.root_evals += n;
+}
+
+void SubstrateSolver::restart(double t) {
+  void* mem = it_->mem.get();
+  const Model& M = *model_;
+  if (M.wave) {
+    angle_.piece = piece_;
+    angle_.last = stops_[stop_].piece - 1;
+  }
+  angle_.reset();
+  sundials::check(CVodeReInit(mem, t, it_->y.get()), "CVodeReInit");
+  CVodeSetInitStep(mem, 0.0);
+  root_calls_ = 0;
+  // A quarter of the coupled motion's fastest period caps every step, so that no contact or
+  // switch is stepped over; in the air while the actuator runs, the waveform's guard interval too.
+  double max_step = 0.5 * M_PI / M.ground_rate;
+  if (phase_.running && !phase_.ground) {
+    double guard = 1.0 / (16.0 * M.w / (2.0 * M_PI));
+    if (M.wave) {
+      guard = M.wave->guard_interval(piece_);
+      for (int i = piece_ + 1; i < stops_[stop_].piece; ++i) guard = std::min(guard, M.wave->guard_interval(i));
+    }
+    max_step = std::min(max_step, guard);
+  }
+  sundials::check(CVodeSetMaxStep(mem, max_step), "CVodeSetMaxStep");
+  int dir[kOwnRoots + kMaxExtraRoots];
+  dir[kContact] = phase_.ground ? +1 : -1;
+  dir[kVelocity] = -1;
+  dir[kPower] = -1;
+  dir[kEnergy] = -1;
+  it_->dynamics->directions(phase_.ground, dir + kOwnRoots);
+  sundials::check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
+  sundials::check(CVodeSetStopTime(mem, phase_.running ? piece_end() : t_limit_), "CVodeSetStopTime");
+}
+
+void SubstrateSolver::run(const Model& model, JumpResult& out) {
+  it_ = &integrator_for(*model.substrate);
+  GroundDynamics& dyn = *it_->dynamics;
+  model_.emplace(model);
+  Model& M = *model_;
+  M.ground_rate = dyn.ground_rate(M);
+  error_.clear();
+  root_search_cut_ = false;
+  angle_ = ForcingAngle{};
+  piece_ = 0;
+  stop_ = 0;
+  if (M.wave) stops_ = M.wave->stops();
+  Recorder rec(M, options_, out, options_.rtol);
+  t_limit_ = M.T + options_.time_after_stop;
+  sunrealtype* y = N_VGetArrayPointer(it_->y.get());
+
+  // The rest under gravity at 0-, the robot's state relative to its spring's base.
+  const State rest = options_.initial_state.value_or(State{-M.m * M.g / M.k, 0.0});
+  dyn.start(M, rest, y);
+  phase_ = Phase{true, false};
+  const State before = place(0.0, y);
+  y[kV] -= M.ma_m * M.xa_dot_start();  // the start impulse
+  const double g0 = dyn.gap(y);
+  phase_ = Phase{g0 < 0.0 || (g0 == 0.0 && y[kV] <= 0.0), true};
+  if (phase_.ground) dyn.enter_contact(M, y, actuator_accel(0.0));
+  const State after = place(0.0, y);
+  rec.start(before, after, phase_);
+  dyn.observe(y);
+  restart(0.0);
+  ++out.stats.restarts;
+
+  bool done = false;
+  double work_at_stop = JumpResult::nan;  // the substrate's work integral at T (NaN: not reached)
+  const auto finish = [&](Status status, double t_end, std::string message = {}) {
+    harvest_stats(out.stats);
+    rec.finish(status, t_end, std::move(message));
+    dyn.write(out);
+    out.substrate_work = work_at_stop;
+    done = true;
+  };
+  const auto reinit = [&](double t) {
+    harvest_stats(out.stats);
+    restart(t);
+    ++out.stats.restarts;
+  };
+  double t = 0.0, t_done = 0.0;
+  const auto last_piece = [&] { return M.wave ? stops_[stop_].piece - 1 : 0; };
+  const auto account = [&](double te) {
+    if (phase_.running && te > t_done)
+      rec.motor_span(t_done, te, phase_.ground, piece_, last_piece(), [&](double ts) { return interpolate(ts); });
+    for (double ts = rec.next_sample_time(); rec.sampling() && ts < te; ts = rec.next_sample_time())
+      rec.sample(ts, interpolate(ts), phase_);
+    t_done = te;
+  };
+  while (!done) {
+    if (rec.events() > options_.max_events) {
+      finish(Status::event_limit, t, "more than max_events = " + std::to_string(options_.max_events) + " events");
+      break;
+    }
+    long used = 0;
+    CVodeGetNumSteps(it_->mem.get(), &used);
+    const long left = options_.max_steps - (out.stats.steps + used);
+    if (left <= 0) {
+      finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
+      break;
+    }
+    CVodeSetMaxNumSteps(it_->mem.get(), left);
+    const double tstop = phase_.running ? piece_end() : t_limit_;
+    const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
+    const int flag = CVode(it_->mem.get(), tout, it_->y.get(), &t, CV_ONE_STEP);
+    if (flag < 0) {
+      if (flag == CV_TOO_MUCH_WORK) {
+        finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
+      } else {
+        const std::string cut = root_search_cut_ ? "the root search did not end within " +
+                                                         std::to_string(kMaxRootSearch) + " evaluations; "
+                                                   : "";
+        finish(Status::solver_failure, t, sundials::flag_name(flag) + ": " + cut + error_);
+      }
+      break;
+    }
+    account(t);
+    dyn.observe(y);
+    if (flag == CV_ROOT_RETURN) {
+      int info[kOwnRoots + kMaxExtraRoots] = {};
+      CVodeGetRootInfo(it_->mem.get(), info);
+      const State s = place(t, y);
+      bool restart_needed = false;
+      if (info[kPower] != 0) rec.power_max(t, s, phase_);
+      for (int i = 0; i < it_->roots - kOwnRoots; ++i)
+        if (info[kOwnRoots + i] != 0 && dyn.on_root(M, i, y, phase_.ground)) restart_needed = true;
+      if (info[kEnergy] != 0) {
+        rec.closing_event(EventKind::energy_exhausted, t, s, phase_);
+        finish(Status::ok, t);
+        continue;
+      }
+      if (info[kContact] != 0) {
+        if (phase_.ground) {
+          dyn.lift_off(y);
+          rec.liftoff(t, s);
+          phase_.ground = false;
+        } else {
+          dyn.touch_down(M, y);
+          phase_.ground = true;
+          dyn.enter_contact(M, y, actuator_accel(t));
+          const State landed = place(t, y);
+          rec.touchdown(t, s, landed, phase_.running);
+          if (!phase_.running) {  // MODEL.md rule 1: the first touchdown after T ends the case
+            finish(Status::ok, t);
+            continue;
+          }
+        }
+        restart_needed = true;
+      } else if (info[kVelocity] != 0 && !phase_.ground) {
+        rec.apex(t, s, phase_);
+      }
+      if (restart_needed) {
+        reinit(t);
+        continue;
+      }
+      if (t < tstop) continue;
+    } else if (t < tstop) {
+      if (rec.next_sample_time() <= t) rec.sample(t, place(t, y), phase_);
+      continue;
+    }
+    const State s = place(t, y);
+    if (phase_.running && t < M.T) {
+      // A stop of the waveform: the next piece, after the impulse of the jump of x_a'.
+      const Waveform::Stop& next = stops_[stop_++];
+      piece_ = next.piece;
+      y[kV] -= M.ma_m * next.velocity_jump;
+      const State after_jump = place(t, y);
+      if (next.velocity_jump != 0.0) rec.impulse(t, s, after_jump, phase_, piece_);
+      double h_last = 0.0;
+      CVodeGetLastStep(it_->mem.get(), &h_last);
+      reinit(t);
+      CVodeSetInitStep(it_->mem.get(), h_last);
+    } else if (phase_.running) {
+      work_at_stop = y[it_->n - 1];
+      y[kV] += M.ma_m * M.xa_dot_stop();
+      phase_.running = false;
+      const State stopped = place(t, y);
+      rec.actuator_stop(s, stopped, phase_.ground);
+      if (phase_.ground && dyn.lift_margin(M, y) <= 0.0) {
+        rec.closing_event(EventKind::energy_exhausted, M.T, stopped, phase_);
+        finish(Status::ok, M.T);
+      } else {
+        reinit(M.T);
+      }
+    } else {
+      rec.closing_event(EventKind::time_limit, t, s, phase_);
+      finish(Status::time_limit, t, phase_.ground ? "still on the ground at the time limit" : "still in the air at the time limit");
+    }
+  }
+  model_.reset();
+}
+
+}  // namespace liftoff::detail

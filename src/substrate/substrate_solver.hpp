@@ -1,0 +1,79 @@
+#pragma once
+// The hybrid event loop on CVODE for a robot on a substrate (MODEL.md, "Substrates"): any
+// GroundDynamics, with a state vector whose size is the substrate's.
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cvode/sundials.hpp"
+#include "liftoff/simulate.hpp"
+#include "model/model.hpp"
+#include "substrate/ground_dynamics.hpp"
+
+namespace liftoff::detail {
+
+/// CVODE on the substrates: one integrator per substrate kind, allocated at its first case and
+/// reused (its size is the kind's), so a warm solver allocates nothing per case.
+class SubstrateSolver {
+ public:
+  /// Takes the options; integrators are made on first use.
+  explicit SubstrateSolver(const SolverOptions& options);
+  ~SubstrateSolver();
+  SubstrateSolver(const SubstrateSolver&) = delete;
+  SubstrateSolver& operator=(const SubstrateSolver&) = delete;
+
+  /// Simulates one case of `model` (model.substrate set) into `out`. Integration failures
+  /// become out.status.
+  void run(const Model& model, JumpResult& out);
+
+ private:
+  // The solver's own root slots; a substrate's extra ones follow. A slot that does not apply to
+  // the phase returns a constant.
+  enum Root { kContact = 0, kVelocity = 1, kPower = 2, kEnergy = 3, kOwnRoots = 4 };
+  // One substrate kind's integrator and dynamics.
+  struct Integrator {
+    std::unique_ptr<GroundDynamics> dynamics;
+    int n = 0, roots = 0;
+    sundials::Vector y, dky, scratch;
+    sundials::Matrix jac;
+    sundials::LinearSolver ls;
+    sundials::NonlinearSolver nls;
+    sundials::CvodeMemory mem;
+  };
+
+  static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept;
+  static int roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) noexcept;
+  static void on_error(int code, const char* module, const char* function, char* msg, void* self) noexcept;
+
+  Integrator& integrator_for(const Substrate& substrate);
+  // x_a'' at t while the actuator runs, else 0; leaves the forcing angle at t.
+  double actuator_accel(double t);
+  // x'' and the other derivatives at (t, y) in the current phase; leaves the forcing angle at t.
+  double derivatives(double t, const double* y, double* ydot);
+  // Moves the model copy's spring base to the state y at t (for the recorder and the meter).
+  State place(double t, const double* y);
+  State interpolate(double t);
+  void restart(double t);
+  double piece_end() const { return model_->wave ? model_->wave->piece_start(stops_[stop_].piece) : model_->T; }
+  void harvest_stats(SolverStats& stats);
+
+  SolverOptions options_;
+  sundials::Context ctx_;
+  std::array<Integrator, 3> integrators_;  // by Substrate::Kind index (rigid's stays empty)
+  Integrator* it_ = nullptr;               // the case's
+  std::optional<Model> model_;             // a copy of the case's model, whose spring base moves along it
+  Phase phase_;
+  double t_limit_ = 0.0;
+  int piece_ = 0;
+  std::vector<Waveform::Stop> stops_;
+  std::size_t stop_ = 0;
+  std::string error_;
+  mutable ForcingAngle angle_;
+  long root_calls_ = 0;
+  bool root_search_cut_ = false;
+};
+
+}  // namespace liftoff::detail
