@@ -22,7 +22,7 @@ class Compliant final : public GroundDynamics {
   int extra_roots() const override { return 1; }
   void roots(const Model&, const double* y, bool, double* g) const override { g[0] = y[kSub + 1]; }
   void directions(bool, int* dir) const override { dir[0] = 0; }
-  bool on_root(const Model&, int, const double* y, bool) override {
+  bool on_root(const Model&, int, const double* y, bool, double) override {
     observe(y);
     return false;
   }

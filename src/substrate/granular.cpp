@@ -7,7 +7,8 @@
 //   intruding:  b_g z'^2 + c z' = Q,  z' = 2 Q / (c + sqrt(c^2 + 4 b_g Q))  (no cancellation)
 //   air:        z' = 0 (the foot rides on the unloaded spring; the crater keeps its depth)
 // Switches (roots with directions): held -> intruding where Q crosses 0 upward, intruding -> held
-// where it crosses 0 downward (z' reaches 0); lift-off where the gap x + z crosses 0 upward,
+// where Q + 1e-9 k_g z crosses 0 downward (z' reached 0 at Q = 0; roots() says why the margin);
+// lift-off where the gap x + z crosses 0 upward,
 // touchdown on the crater's floor where it crosses 0 downward, with v <- e v.
 
 #include <algorithm>
@@ -51,20 +52,7 @@ class Granular final : public GroundDynamics {
   double gap(const double* y) const override { return y[kX] + y[kSub]; }
   void lift_off(double* y) override { deepest_ = std::max(deepest_, y[kSub]); }
   void touch_down(const Model& M, double* y) override { y[kV] *= M.e; }
-  void enter_contact(const Model& M, const double* y, double xa2) override {
-    // At rest the bed carries the weight exactly at its yield (Q = 0 up to round-off), and a
-    // root function starting at 0 reports no crossing: the mode there is Q's rate's, held, dQ/dt
-    // = -k v - c x'', so that the first extra push of the stroke intrudes.
-    const double q = excess(M, y);
-    const double fs = -(M.k * (y[kX] + y[kSub]) + M.c * y[kV]);
-    const double scale = std::fabs(fs) + k_g_ * y[kSub];
-    if (std::fabs(q) > 1e-12 * scale) {
-      intruding_ = q > 0.0;
-      return;
-    }
-    const double a = -M.ma_m * xa2 + fs / M.m - M.g;
-    intruding_ = -M.k * y[kV] - M.c * a > 0.0 || (y[kV] == 0.0 && a < 0.0);
-  }
+  void enter_contact(const Model& M, const double* y, double xa2) override { intruding_ = yields(M, y, xa2); }
 
   double rhs(const Model& M, const double* y, bool contact, bool work, double* ydot) const override {
     ydot[kX] = y[kV];
@@ -80,12 +68,25 @@ class Granular final : public GroundDynamics {
     return fs;
   }
   void roots(const Model& M, const double* y, bool contact, double* g) const override {
-    g[0] = contact ? excess(M, y) : 1.0;
+    // Intruding, the foot is held again once Q falls below -1e-9 of what the bed holds: below 0
+    // the intrusion speed is already 0 (speed() clamps it), so the intruding equations are the
+    // held ones there and the margin changes nothing in the motion. It keeps the switch from
+    // firing on Q's round-off dips at 0 while the load still grows, where with c = 0 the speed
+    // sqrt(Q / b_g) is not Lipschitz (a start from rest, Q = 0+).
+    if (!contact) {
+      g[0] = 1.0;
+      return;
+    }
+    const double q = excess(M, y);
+    g[0] = intruding_ ? q + 1e-9 * k_g_ * y[kSub] : q;
   }
   void directions(bool, int* dir) const override { dir[0] = intruding_ ? -1 : +1; }
-  bool on_root(const Model&, int, const double*, bool contact) override {
+  bool on_root(const Model& M, int, const double* y, bool contact, double xa2) override {
     if (!contact) return false;
-    intruding_ = !intruding_;
+    // Q reached 0. With c = 0 the intrusion speed sqrt(Q / b_g) is not Lipschitz there: Q can
+    // reach 0 while the load still grows (from a start at Q = 0+), and the foot must go on
+    // sinking. So the next mode is decided from the state, not toggled.
+    intruding_ = yields(M, y, xa2);
     return true;
   }
   double lift_margin(const Model& M, const double* y) const override {
@@ -115,6 +116,20 @@ class Granular final : public GroundDynamics {
   void write(JumpResult& out) const override { out.z_max = deepest_; }
 
  private:
+  // Whether the foot intrudes from this state: Q > 0, or Q at 0 (to round-off) and rising. A
+  // root function that starts at 0 reports no crossing, so on the boundary the mode is that of Q
+  // a moment delta later, held: Q' delta + Q'' delta^2 / 2 with Q' = -k v - c x'' and Q'' ~ -k x''
+  // (its c x''' part matters only where v and x'' vanish together). A start from rest has v at
+  // round-off (cos(3 pi / 2) != 0), where Q'' decides; delta is a millionth of the fastest period,
+  // far below any motion's time scale and far above round-off's.
+  bool yields(const Model& M, const double* y, double xa2) const {
+    const double q = excess(M, y);
+    const double fs = -(M.k * (y[kX] + y[kSub]) + M.c * y[kV]);
+    if (std::fabs(q) > 1e-12 * (std::fabs(fs) + k_g_ * y[kSub])) return q > 0.0;
+    const double a = -M.ma_m * xa2 + fs / M.m - M.g;
+    const double delta = 1e-6 * 2.0 * M_PI / ground_rate(M);
+    return (-M.k * y[kV] - M.c * a) * delta - 0.5 * M.k * a * delta * delta > 0.0;
+  }
   // Q: F_s at z' = 0 less what the bed holds at rest, k_g z.
   double excess(const Model& M, const double* y) const {
     return -(M.k * (y[kX] + y[kSub]) + M.c * y[kV]) - k_g_ * y[kSub];

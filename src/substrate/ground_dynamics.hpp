@@ -52,10 +52,10 @@ class GroundDynamics {
   }
   /// Each extra root's direction for the current contact and inner mode (0: both ways).
   virtual void directions(bool contact, int* dir) const { (void)contact, (void)dir; }
-  /// Extra root `i` fired: switches the inner mode and returns true (the integrator restarts),
-  /// or only observes the state there and returns false.
-  virtual bool on_root(const Model& M, int i, const double* y, bool contact) {
-    (void)M, (void)i, (void)y, (void)contact;
+  /// Extra root `i` fired (x_a'' there is xa2): chooses the inner mode and returns true (the
+  /// integrator restarts), or only observes the state there and returns false.
+  virtual bool on_root(const Model& M, int i, const double* y, bool contact, double xa2) {
+    (void)M, (void)i, (void)y, (void)contact, (void)xa2;
     return false;
   }
   /// After the actuator stops, on the ground: a bound that falls below 0 once the robot can never

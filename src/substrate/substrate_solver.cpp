@@ -266,7 +266,7 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       bool restart_needed = false;
       if (info[kPower] != 0) rec.power_max(t, s, phase_);
       for (int i = 0; i < it_->roots - kOwnRoots; ++i)
-        if (info[kOwnRoots + i] != 0 && dyn.on_root(M, i, y, phase_.ground)) restart_needed = true;
+        if (info[kOwnRoots + i] != 0 && dyn.on_root(M, i, y, phase_.ground, actuator_accel(t))) restart_needed = true;
       if (info[kEnergy] != 0) {
         rec.closing_event(EventKind::energy_exhausted, t, s, phase_);
         finish(Status::ok, t);
