@@ -30,6 +30,7 @@ struct Config {
   bool amin = true;
   bool waveforms = true;
   bool motor = true;
+  bool substrates = true;
   std::vector<liftoff::Method> methods = {liftoff::Method::cvode, liftoff::Method::exact};
 };
 
@@ -67,6 +68,7 @@ void print_help() {
       "  --no-amin       skip the min_amplitude part\n"
       "  --no-waveforms  skip the waveform grids (run_batch) and the batch overhead\n"
       "  --no-motor      skip the motor meter's cost (SolverOptions::motor on against off)\n"
+      "  --no-substrates skip the substrates (rigid, compliant, granular on the paper grid)\n"
       "  --quick         a 28 x 15 grid, 12 A_min frequencies and one repeat (a smoke test)\n"
       "  --json FILE     also write the results as JSON to FILE\n"
       "  --help          this text\n"
@@ -113,6 +115,8 @@ Config parse(int argc, char** argv) {
       c.amin = false;
     } else if (a == "--no-waveforms") {
       c.waveforms = false;
+    } else if (a == "--no-substrates") {
+      c.substrates = false;
     } else if (a == "--no-motor") {
       c.motor = false;
     } else if (a == "--method") {
@@ -433,6 +437,60 @@ void bench_motor(const Config& cfg, std::vector<Run>& runs) {
   }
 }
 
+// The paper grid on each substrate through one Simulator per substrate, 1 thread: rigid ground
+// on CVODE (the baseline the ratios are to) and on the exact method, the study's compliant
+// platform (m_s = m, k_s = k, zeta_s = 0.05) and the default granular bed, in one run.
+void bench_substrates(const Config& cfg, std::vector<Run>& runs) {
+  const liftoff::Grid grid = paper_grid(cfg.quick);
+  const liftoff::RobotParams rigid;
+  liftoff::CompliantPlatform platform;
+  platform.m_s = rigid.mass();
+  platform.k_s = rigid.k;
+  platform.zeta_s = 0.05;
+  struct Row {
+    const char* name;
+    liftoff::Substrate substrate;
+    liftoff::Method method;
+  };
+  const Row rows[] = {{"rigid", liftoff::Substrate(), liftoff::Method::cvode},
+                      {"rigid", liftoff::Substrate(), liftoff::Method::exact},
+                      {"compliant", liftoff::Substrate(platform), liftoff::Method::cvode},
+                      {"granular", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode}};
+  double base = 0.0;
+  for (const Row& row : rows) {
+    liftoff::RobotParams robot = rigid;
+    robot.substrate = row.substrate;
+    liftoff::SolverOptions solver;
+    solver.method = row.method;
+    liftoff::Simulator sim(solver);
+    liftoff::JumpResult r;
+    Run run;
+    run.section = "substrates";
+    run.method = method_name(row.method);
+    run.scheme = row.name;
+    run.cases = grid.size();
+    run.best_s = 1e300;
+    double steps = 0.0, rhs = 0.0;
+    for (int k = 0; k < cfg.repeat; ++k) {
+      steps = rhs = 0.0;
+      const auto t0 = clock_type::now();
+      for (std::size_t i = 0; i < grid.size(); ++i) {
+        sim.run(robot, grid.at(i).actuation, r);
+        steps += double(r.stats.steps);
+        rhs += double(r.stats.rhs_evals);
+      }
+      run.best_s = std::min(run.best_s, seconds_since(t0));
+    }
+    run.steps_per_case = steps / double(run.cases);
+    if (base == 0.0) base = run.best_s;
+    run.speedup = run.best_s / base;  // here: the time relative to rigid ground on CVODE
+    std::printf("  %-10s %-6s %9.4f s %8.2f us/case %7.1f steps/case %7.1f rhs/case  x%5.2f rigid CVODE's time\n",
+                row.name, run.method.c_str(), run.best_s, 1e6 * run.best_s / double(run.cases), run.steps_per_case,
+                rhs / double(run.cases), run.speedup);
+    runs.push_back(run);
+  }
+}
+
 // A batch of 100 exact sine cases through run_batch against the same cases in a plain loop over
 // one Simulator: the batch's own cost (validation, the pool, the result columns) per batch.
 void bench_batch_overhead(const Config& cfg, std::vector<Run>& runs) {
@@ -535,6 +593,11 @@ int main(int argc, char** argv) {
     if (cfg.motor) {
       std::printf("\nthe motor meter, 1 thread: SolverOptions::motor off and on (the default)\n");
       bench_motor(cfg, runs);
+    }
+    if (cfg.substrates) {
+      std::printf("\nsubstrates on the paper grid, 1 thread (compliant: m_s = m, k_s = k, zeta_s = 0.05; granular: the "
+                  "default bed), times relative to rigid ground on CVODE:\n");
+      bench_substrates(cfg, runs);
     }
     if (cfg.amin) {
       std::printf("\nmin_amplitude: phi = pi/2, N = 1, resolution 6.25 um, amplitude_max 6.4 mm\n");

@@ -269,6 +269,54 @@ void simulate_waveform(FuzzedDataProvider& in, const RobotParams& robot, SolverO
   }
 }
 
+// A compliant platform or a granular bed of any values (bad ones refused by name: masses and
+// stiffnesses <= 0, both or neither platform damping, m_f != 0, negative alpha), run on CVODE and
+// auto (which must pick CVODE), refused by exact, and in a batch with rigid ground.
+void simulate_on_substrate(FuzzedDataProvider& in, RobotParams robot, SolverOptions o) {
+  if (in.ConsumeBool()) {
+    CompliantPlatform p;
+    p.m_s = next_double(in, 1.178);
+    p.k_s = next_double(in, 5800.0);
+    switch (in.ConsumeIntegral<std::uint8_t>() % 4) {
+      case 0: p.zeta_s = next_double(in, 0.05); break;
+      case 1: p.zeta_s.reset(), p.c_s = next_double(in, 5.0); break;
+      case 2: p.c_s = next_double(in, 5.0); break;  // both: refused
+      default: p.zeta_s.reset(); break;              // neither: refused
+    }
+    robot.substrate = p;
+  } else {
+    GranularBed b;
+    b.k_g = next_double(in, 2000.0);
+    b.b_g = next_double(in, 200.0);
+    if (in.ConsumeBool()) b.m_f = next_double(in, 0.0);
+    b.alpha = next_double(in, 2.0);
+    b.m_add_max = next_double(in, 0.05);
+    robot.substrate = b;
+  }
+  const Actuation act = make_actuation(in);
+  o.max_steps = std::min(o.max_steps, 5000L);
+  // A trajectory of at most 1e5 rows, as for the waveforms (more is work, not a fault).
+  if (o.trajectory && !((act.duration() + o.time_after_stop) / o.sample_interval < 1e5)) o.trajectory = false;
+  for (const Method m : {Method::cvode, Method::automatic, Method::exact}) {
+    o.method = m;
+    try {
+      const JumpResult r = simulate(robot, act, o);
+      if (m == Method::exact || r.method != Method::cvode) std::abort();  // exact has no closed forms here
+      check_result(r);
+      if (r.z_max < 0.0 && std::isfinite(r.z_max) && robot.substrate.granular()) std::abort();
+    } catch (const InvalidArgument&) {
+    }
+  }
+  try {
+    SweepOptions s;
+    s.threads = in.ConsumeIntegralInRange<int>(1, 2);
+    o.method = Method::automatic;
+    const SweepResult r = run_batch({robot, RobotParams{}}, {Waveform(act)}, o, s);
+    if (r.size() != 2 || r.n_done != 2) std::abort();
+  } catch (const InvalidArgument&) {
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -279,5 +327,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   simulate_both(robot, act, options);
   if (in.ConsumeBool()) small_sweep(in, robot, options);
   if (in.ConsumeBool()) simulate_waveform(in, robot, options);
+  if (in.ConsumeBool()) simulate_on_substrate(in, robot, options);
   return 0;
 }

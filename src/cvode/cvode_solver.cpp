@@ -341,7 +341,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
     }
     const State s = current(t);
     if (t < tstop) {  // a step's end (with its sample row, if one falls due exactly there)
-      if (rec.next_sample_time() <= t) rec.sample(t, s, phase_);
+      if (rec.sampling() && rec.next_sample_time() <= t) rec.sample(t, s, phase_);
       continue;
     }
     // The stop time (SUNDIALS 6.4.1 reports CV_SUCCESS rather than CV_TSTOP_RETURN when tout == tstop).

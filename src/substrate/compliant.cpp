@@ -26,7 +26,11 @@ class Compliant final : public GroundDynamics {
     observe(y);
     return false;
   }
-  bool stiff() const override { return false; }
+  double max_step(const Model& M, bool contact) const override {
+    // A quarter of the coupled pair's fastest period in contact, of the platform's own in the air
+    // (the gap follows it).
+    return 0.5 * M_PI / (contact ? ground_rate(M) : M.substrate->compliant()->omega());
+  }
   double ground_rate(const Model& M) const override {
     // Gershgorin's bound on the coupled pair's frequencies: w^2 <= k/m + (k + k_s)/m_s.
     const CompliantPlatform& p = *M.substrate->compliant();

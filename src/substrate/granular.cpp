@@ -25,6 +25,14 @@ class Granular final : public GroundDynamics {
   int size() const override { return 4; }
   int extra_roots() const override { return 1; }
   bool stiff() const override { return true; }
+  bool stiff_now(bool contact) const override { return contact && intruding_; }
+  double max_step(const Model& M, bool contact) const override {
+    // On the bed, a quarter of the period of the robot on its spring in series with the bed's
+    // (the faster of the two: held, the spring alone); in the air, where only a parabola meets the
+    // crater's floor, one spring period, as on rigid ground.
+    const double w = std::sqrt((M.k + k_g_) / M.m);
+    return contact ? 0.5 * M_PI / w : 2.0 * M_PI / std::sqrt(M.k_m);
+  }
   double ground_rate(const Model& M) const override {
     // Held, the robot rings on its spring over a yielding floor; intruding, z' relaxes at
     // (k + k_g) / c (about 4700 /s with the defaults). That decay is what the meter's quadrature

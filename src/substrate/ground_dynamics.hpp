@@ -23,8 +23,13 @@ class GroundDynamics {
   virtual int size() const = 0;
   /// Root functions of its own, switches inside the contact (the solver's come first).
   virtual int extra_roots() const { return 0; }
-  /// True when the contact is stiff (CVODE's BDF with Newton iterations), else Adams.
-  virtual bool stiff() const = 0;
+  /// True when some phase is stiff (then the solver also keeps a BDF integrator).
+  virtual bool stiff() const { return false; }
+  /// True when the current phase is stiff (CVODE's BDF with Newton iterations), else Adams.
+  virtual bool stiff_now(bool contact) const { (void)contact; return false; }
+  /// The largest step in the current phase [s]: a fraction of its fastest period, so that no
+  /// contact or switch is stepped over.
+  virtual double max_step(const Model& M, bool contact) const = 0;
   /// The fastest angular rate of the coupled motion on the ground [1/s]: the motor meter's
   /// quadrature and the step cap read it.
   virtual double ground_rate(const Model& M) const = 0;

@@ -29,7 +29,7 @@ SubstrateSolver::~SubstrateSolver() = default;
 SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& substrate) {
   using namespace sundials;
   Integrator& it = integrators_[substrate.parameters().index()];
-  if (it.mem) return it;
+  if (it.adams) return it;
   it.dynamics = make_ground_dynamics(substrate);
   it.n = it.dynamics->size();
   it.roots = kOwnRoots + it.dynamics->extra_roots();
@@ -38,27 +38,32 @@ SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& su
   it.dky.reset(check_created(N_VNew_Serial(it.n, ctx), "N_VNew_Serial"));
   it.scratch.reset(check_created(N_VNew_Serial(it.n, ctx), "N_VNew_Serial"));
   N_VConst(0.0, it.y.get());
-  const bool stiff = it.dynamics->stiff();
-  it.mem.reset(check_created(CVodeCreate(stiff ? CV_BDF : CV_ADAMS, ctx), "CVodeCreate"));
-  void* mem = it.mem.get();
-  check(CVodeInit(mem, rhs, 0.0, it.y.get()), "CVodeInit");
-  check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+  const auto make = [&](int lmm) {
+    CvodeMemory memory(check_created(CVodeCreate(lmm, ctx), "CVodeCreate"));
+    void* mem = memory.get();
+    check(CVodeInit(mem, rhs, 0.0, it.y.get()), "CVodeInit");
+    check(CVodeSetUserData(mem, this), "CVodeSetUserData");
 #if SUNDIALS_VERSION_MAJOR < 7
-  check(CVodeSetErrHandlerFn(mem, on_error, this), "CVodeSetErrHandlerFn");
+    check(CVodeSetErrHandlerFn(mem, on_error, this), "CVodeSetErrHandlerFn");
 #endif
-  check(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
-  check(CVodeRootInit(mem, it.roots, roots), "CVodeRootInit");
-  check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-  check(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
-  if (stiff) {
-    // Intrusion relaxes at (k + k_g) / c, far faster than the drive: BDF with Newton iterations
-    // on a dense Jacobian, which CVODE forms by differences (a handful of states).
+    check(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
+    check(CVodeRootInit(mem, it.roots, roots), "CVodeRootInit");
+    check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+    check(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
+    return memory;
+  };
+  // Adams with fixed-point iterations wherever the motion is not stiff (the air, a held foot, a
+  // platform): high orders and no Jacobian.
+  it.adams = make(CV_ADAMS);
+  it.nls.reset(check_created(SUNNonlinSol_FixedPoint(it.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
+  check(CVodeSetNonlinearSolver(it.adams.get(), it.nls.get()), "CVodeSetNonlinearSolver");
+  if (it.dynamics->stiff()) {
+    // An intruding foot relaxes at (k + k_g) / c, far faster than the drive: BDF with Newton
+    // iterations on a dense Jacobian, which CVODE forms by differences (a handful of states).
+    it.bdf = make(CV_BDF);
     it.jac.reset(check_created(SUNDenseMatrix(it.n, it.n, ctx), "SUNDenseMatrix"));
     it.ls.reset(check_created(SUNLinSol_Dense(it.y.get(), it.jac.get(), ctx), "SUNLinSol_Dense"));
-    check(CVodeSetLinearSolver(mem, it.ls.get(), it.jac.get()), "CVodeSetLinearSolver");
-  } else {
-    it.nls.reset(check_created(SUNNonlinSol_FixedPoint(it.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
-    check(CVodeSetNonlinearSolver(mem, it.nls.get()), "CVodeSetNonlinearSolver");
+    check(CVodeSetLinearSolver(it.bdf.get(), it.ls.get(), it.jac.get()), "CVodeSetLinearSolver");
   }
   return it;
 }
@@ -128,13 +133,13 @@ void SubstrateSolver::on_error(int, const char*, const char* function, char* msg
 }
 
 State SubstrateSolver::interpolate(double t) {
-  sundials::check(CVodeGetDky(it_->mem.get(), t, 0, it_->dky.get()), "CVodeGetDky");
+  sundials::check(CVodeGetDky(it_->mem, t, 0, it_->dky.get()), "CVodeGetDky");
   return place(t, N_VGetArrayPointer(it_->dky.get()));
 }
 
 void SubstrateSolver::harvest_stats(SolverStats& stats) {
   long n = 0;
-  void* mem = it_->mem.get();
+  void* mem = it_->mem;
   CVodeGetNumSteps(mem, &n);
   stats.steps += n;
   CVodeGetNumRhsEvals(mem, &n);
@@ -144,7 +149,9 @@ void SubstrateSolver::harvest_stats(SolverStats& stats) {
 }
 
 void SubstrateSolver::restart(double t) {
-  void* mem = it_->mem.get();
+  // The stiff phases (an intruding foot) on BDF, the others on Adams.
+  it_->mem = it_->bdf && it_->dynamics->stiff_now(phase_.ground) ? it_->bdf.get() : it_->adams.get();
+  void* mem = it_->mem;
   const Model& M = *model_;
   if (M.wave) {
     angle_.piece = piece_;
@@ -154,9 +161,9 @@ void SubstrateSolver::restart(double t) {
   sundials::check(CVodeReInit(mem, t, it_->y.get()), "CVodeReInit");
   CVodeSetInitStep(mem, 0.0);
   root_calls_ = 0;
-  // A quarter of the coupled motion's fastest period caps every step, so that no contact or
-  // switch is stepped over; in the air while the actuator runs, the waveform's guard interval too.
-  double max_step = 0.5 * M_PI / M.ground_rate;
+  // The substrate's cap (a fraction of the motion's fastest period, so that no contact or switch
+  // is stepped over); in the air while the actuator runs, the waveform's guard interval too.
+  double max_step = it_->dynamics->max_step(M, phase_.ground);
   if (phase_.running && !phase_.ground) {
     double guard = 1.0 / (16.0 * M.w / (2.0 * M_PI));
     if (M.wave) {
@@ -236,16 +243,16 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       break;
     }
     long used = 0;
-    CVodeGetNumSteps(it_->mem.get(), &used);
+    CVodeGetNumSteps(it_->mem, &used);
     const long left = options_.max_steps - (out.stats.steps + used);
     if (left <= 0) {
       finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
       break;
     }
-    CVodeSetMaxNumSteps(it_->mem.get(), left);
+    CVodeSetMaxNumSteps(it_->mem, left);
     const double tstop = phase_.running ? piece_end() : t_limit_;
     const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
-    const int flag = CVode(it_->mem.get(), tout, it_->y.get(), &t, CV_ONE_STEP);
+    const int flag = CVode(it_->mem, tout, it_->y.get(), &t, CV_ONE_STEP);
     if (flag < 0) {
       if (flag == CV_TOO_MUCH_WORK) {
         finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
@@ -261,7 +268,7 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
     dyn.observe(y);
     if (flag == CV_ROOT_RETURN) {
       int info[kOwnRoots + kMaxExtraRoots] = {};
-      CVodeGetRootInfo(it_->mem.get(), info);
+      CVodeGetRootInfo(it_->mem, info);
       const State s = place(t, y);
       bool restart_needed = false;
       if (info[kPower] != 0) rec.power_max(t, s, phase_);
@@ -298,7 +305,7 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       }
       if (t < tstop) continue;
     } else if (t < tstop) {
-      if (rec.next_sample_time() <= t) rec.sample(t, place(t, y), phase_);
+      if (rec.sampling() && rec.next_sample_time() <= t) rec.sample(t, place(t, y), phase_);
       continue;
     }
     const State s = place(t, y);
@@ -310,9 +317,9 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       const State after_jump = place(t, y);
       if (next.velocity_jump != 0.0) rec.impulse(t, s, after_jump, phase_, piece_);
       double h_last = 0.0;
-      CVodeGetLastStep(it_->mem.get(), &h_last);
+      CVodeGetLastStep(it_->mem, &h_last);
       reinit(t);
-      CVodeSetInitStep(it_->mem.get(), h_last);
+      CVodeSetInitStep(it_->mem, h_last);
     } else if (phase_.running) {
       work_at_stop = y[it_->n - 1];
       y[kV] += M.ma_m * M.xa_dot_stop();

@@ -41,7 +41,8 @@ class SubstrateSolver {
     sundials::Matrix jac;
     sundials::LinearSolver ls;
     sundials::NonlinearSolver nls;
-    sundials::CvodeMemory mem;
+    sundials::CvodeMemory adams, bdf;  // bdf only for a substrate with stiff phases
+    void* mem = nullptr;               // the one the current phase runs on
   };
 
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept;
