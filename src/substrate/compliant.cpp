@@ -54,6 +54,31 @@ class Compliant final : public GroundDynamics {
     peak_ = 0.0;
   }
   double gap(const double* y) const override { return y[kX] - y[kSub]; }
+  void in_air(const Model&, double tau, const double* y0, double* now) const override {
+    // The free damped oscillator m_s y'' + c_s y' + k_s y = 0 from (y0, u0): with sigma = c_s /
+    // (2 m_s) and d = k_s / m_s - sigma^2, y = E C y0 + E S (u0 + sigma y0) and u = E C (u0 +
+    // sigma y0) - d E S y0 - sigma y, where E = e^{-sigma tau}, C = cos, cosh or 1, and S = sin /
+    // w, sinh / w or tau (written with the two decaying exponentials when overdamped).
+    const double sigma = 0.5 * c_s_ / m_s_, d = k_s_ / m_s_ - sigma * sigma;
+    double ec, es;
+    if (d > 0.0) {
+      const double w = std::sqrt(d), e = std::exp(-sigma * tau);
+      ec = e * std::cos(w * tau);
+      es = e * std::sin(w * tau) / w;
+    } else if (d < 0.0) {
+      const double nu = std::sqrt(-d), a = std::exp((nu - sigma) * tau), b = std::exp(-(nu + sigma) * tau);
+      ec = 0.5 * (a + b);
+      es = 0.5 * (a - b) / nu;
+    } else {
+      ec = std::exp(-sigma * tau);
+      es = ec * tau;
+    }
+    const double ys = y0[0], u0 = y0[1] + sigma * ys;
+    const double y = ec * ys + es * u0;
+    now[0] = y;
+    now[1] = ec * u0 - d * es * ys - sigma * y;
+    now[2] = y0[2];
+  }
   void touch_down(const Model& M, double* y) override {
     const double v = y[kV], u = y[kSub + 1];
     const double closing = M.e * (v - u);

@@ -51,6 +51,12 @@ class GroundDynamics {
   /// spring-damper's force on the robot F_s [N] (0 in the air). `work` is whether the work
   /// integral accumulates (while the actuator runs).
   virtual double rhs(const Model& M, const double* y, bool contact, bool work, double* ydot) const = 0;
+  /// The substrate's own states a time tau after a lift-off, from their values then (the robot
+  /// is off it, so they move freely; by default they stay).
+  virtual void in_air(const Model& M, double tau, const double* at_liftoff, double* now) const {
+    (void)M, (void)tau;
+    for (int i = kSub; i < size() - 1; ++i) now[i - kSub] = at_liftoff[i - kSub];
+  }
   /// Its extra root functions (1 where one cannot fire).
   virtual void roots(const Model& M, const double* y, bool contact, double* g) const {
     (void)M, (void)y, (void)contact, (void)g;

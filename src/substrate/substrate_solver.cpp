@@ -88,23 +88,70 @@ int SubstrateSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) n
   auto& s = *static_cast<SubstrateSolver*>(self);
   s.root_calls_ = 0;
   sunrealtype* dv = N_VGetArrayPointer(ydot);
-  s.derivatives(t, N_VGetArrayPointer(y), dv);
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  if (s.phase_.ground) {
+    s.derivatives(t, yv, dv);
+  } else {
+    // In the air the integrated state is the robot's centre of mass, ballistic, and the
+    // substrate's state at lift-off, constant (in_air() moves it in closed form): Adams
+    // integrates all of it exactly, so a flight costs only the root checks.
+    for (int i = 0; i < s.it_->n; ++i) dv[i] = 0.0;
+    dv[kX] = yv[kV];
+    dv[kV] = -s.model_->g;
+  }
   for (int i = 0; i < s.it_->n; ++i)
     if (!std::isfinite(dv[i])) return 1;  // recoverable: CVODE retries with a smaller step
   return 0;
 }
 
+void SubstrateSolver::actuator(double t, double& xa, double& ua) {
+  const Model& M = *model_;
+  if (!phase_.running) {
+    xa = M.xa(M.T, false);  // held at its end
+    ua = 0.0;
+    return;
+  }
+  angle_.at(M, t);
+  xa = M.xa(angle_);
+  ua = M.xa_dot(angle_);
+}
+
+const double* SubstrateSolver::physical(double t, const double* y) {
+  if (phase_.ground) return y;
+  double xa, ua;
+  actuator(t, xa, ua);
+  const int n = it_->n;
+  phys_[kX] = y[kX] - model_->ma_m * xa;
+  phys_[kV] = y[kV] - model_->ma_m * ua;
+  it_->dynamics->in_air(*model_, t - t_air_, y + kSub, phys_.data() + kSub);
+  phys_[std::size_t(n) - 1] = y[n - 1];
+  return phys_.data();
+}
+
+void SubstrateSolver::to_air_frame(double t, double* y) {
+  double xa, ua;
+  actuator(t, xa, ua);
+  y[kX] += model_->ma_m * xa;
+  y[kV] += model_->ma_m * ua;
+  t_air_ = t;
+}
+
 State SubstrateSolver::place(double t, const double* y) {
-  sunrealtype* d = N_VGetArrayPointer(it_->scratch.get());
-  const double a = derivatives(t, y, d);
-  it_->dynamics->place(*model_, y, phase_.ground, a);
-  return State{y[kX], y[kV]};
+  const double* p = physical(t, y);
+  double a;
+  if (phase_.ground) {
+    a = derivatives(t, p, N_VGetArrayPointer(it_->scratch.get()));
+  } else {
+    a = -model_->ma_m * actuator_accel(t) - model_->g;
+  }
+  it_->dynamics->place(*model_, p, phase_.ground, a);
+  return State{p[kX], p[kV]};
 }
 
 int SubstrateSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) noexcept {
   auto& s = *static_cast<SubstrateSolver*>(self);
-  const sunrealtype* yv = N_VGetArrayPointer(y);
-  const State st = s.place(t, yv);
+  const State st = s.place(t, N_VGetArrayPointer(y));
+  const double* yv = s.physical(t, N_VGetArrayPointer(y));
   const Model& M = *s.model_;
   const Phase p = s.phase_;
   GroundDynamics& dyn = *s.it_->dynamics;
@@ -265,7 +312,7 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       break;
     }
     account(t);
-    dyn.observe(y);
+    dyn.observe(physical(t, y));
     if (flag == CV_ROOT_RETURN) {
       int info[kOwnRoots + kMaxExtraRoots] = {};
       CVodeGetRootInfo(it_->mem, info);
@@ -273,7 +320,8 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       bool restart_needed = false;
       if (info[kPower] != 0) rec.power_max(t, s, phase_);
       for (int i = 0; i < it_->roots - kOwnRoots; ++i)
-        if (info[kOwnRoots + i] != 0 && dyn.on_root(M, i, y, phase_.ground, actuator_accel(t))) restart_needed = true;
+        if (info[kOwnRoots + i] != 0 && dyn.on_root(M, i, physical(t, y), phase_.ground, actuator_accel(t)))
+          restart_needed = true;
       if (info[kEnergy] != 0) {
         rec.closing_event(EventKind::energy_exhausted, t, s, phase_);
         finish(Status::ok, t);
@@ -284,7 +332,10 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
           dyn.lift_off(y);
           rec.liftoff(t, s);
           phase_.ground = false;
+          to_air_frame(t, y);
         } else {
+          const double* p = physical(t, y);
+          std::copy(p, p + it_->n, y);  // back to the physical state
           dyn.touch_down(M, y);
           phase_.ground = true;
           dyn.enter_contact(M, y, actuator_accel(t));
@@ -313,7 +364,8 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       // A stop of the waveform: the next piece, after the impulse of the jump of x_a'.
       const Waveform::Stop& next = stops_[stop_++];
       piece_ = next.piece;
-      y[kV] -= M.ma_m * next.velocity_jump;
+      if (phase_.ground) y[kV] -= M.ma_m * next.velocity_jump;  // in the air the centre of mass keeps its velocity
+      if (M.wave) angle_.piece = angle_.last = piece_, angle_.reset();  // the new piece's right limits
       const State after_jump = place(t, y);
       if (next.velocity_jump != 0.0) rec.impulse(t, s, after_jump, phase_, piece_);
       double h_last = 0.0;
@@ -322,7 +374,7 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       CVodeSetInitStep(it_->mem, h_last);
     } else if (phase_.running) {
       work_at_stop = y[it_->n - 1];
-      y[kV] += M.ma_m * M.xa_dot_stop();
+      if (phase_.ground) y[kV] += M.ma_m * M.xa_dot_stop();  // in the air the centre of mass keeps its velocity
       phase_.running = false;
       const State stopped = place(t, y);
       rec.actuator_stop(s, stopped, phase_.ground);

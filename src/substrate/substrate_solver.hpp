@@ -54,7 +54,15 @@ class SubstrateSolver {
   double actuator_accel(double t);
   // x'' and the other derivatives at (t, y) in the current phase; leaves the forcing angle at t.
   double derivatives(double t, const double* y, double* ydot);
-  // Moves the model copy's spring base to the state y at t (for the recorder and the meter).
+  // x_a and x_a' at t (held once stopped); leaves the forcing angle at t.
+  void actuator(double t, double& xa, double& ua);
+  // The physical state at t from the integrated one: the same on the ground; in the air the
+  // robot's from its centre of mass, the substrate's from its state at lift-off by in_air().
+  const double* physical(double t, const double* y);
+  // At a lift-off: the integrated state becomes the centre of mass's (the substrate's stays).
+  void to_air_frame(double t, double* y);
+  // Moves the model copy's spring base to the integrated state y at t (for the recorder and the
+  // meter); returns the robot's physical state.
   State place(double t, const double* y);
   State interpolate(double t);
   void restart(double t);
@@ -68,6 +76,8 @@ class SubstrateSolver {
   std::optional<Model> model_;             // a copy of the case's model, whose spring base moves along it
   Phase phase_;
   double t_limit_ = 0.0;
+  double t_air_ = 0.0;                 // the last lift-off's time
+  std::array<double, 8> phys_{};       // physical()'s result in the air
   int piece_ = 0;
   std::vector<Waveform::Stop> stops_;
   std::size_t stop_ = 0;
