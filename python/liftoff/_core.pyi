@@ -21,13 +21,92 @@ class InvalidArgument(ValueError):
 class SolverError(RuntimeError):
     """A SUNDIALS setup call failed; the message names the call and its flag."""
 
+class Substrate:
+    """What the robot stands on (MODEL.md, "Substrates"): rigid ground, a compliant platform or a
+    granular bed. Build one with a static constructor, e.g. ``Substrate.granular(k_g=1500)``.
+
+    `e`, when given, is the contact's coefficient of restitution: a robot put on this substrate
+    takes it as its own e (``Robot(substrate=...)``, ``robot.with_substrate(...)``); None keeps
+    the robot's e (default 0.8). A bad value raises InvalidArgument (a ValueError) naming it; a
+    wrong type raises TypeError. Substrates compare equal when their kind, parameters as given and
+    e are; they hash and pickle.
+    """
+
+    @staticmethod
+    def rigid(*, e: Optional[float] = None) -> Substrate:
+        """Rigid ground, the paper's: touchdown scales the velocity by e."""
+    @staticmethod
+    def compliant(
+        m_s: float,
+        k_s: float,
+        *,
+        zeta_s: Optional[float] = None,
+        c_s: Optional[float] = None,
+        e: Optional[float] = None,
+    ) -> Substrate:
+        """A platform of mass `m_s` [kg] on a spring `k_s` [N/m] and a damper given as `zeta_s`
+        (ratio) or `c_s` [N s/m], not both (neither: zeta_s = 0, undamped)."""
+    @staticmethod
+    def granular(
+        *,
+        k_g: float = 2000.0,
+        b_g: float = 200.0,
+        m_f: float = 0.0,
+        alpha: float = 2.0,
+        m_add_max: float = 0.05,
+        e: Optional[float] = None,
+    ) -> Substrate:
+        """A plastic granular bed resisting a foot that moves down with k_g z + b_g z'^2 [N]:
+        `k_g` [N/m], `b_g` [kg/m]; `m_f` the foot mass [kg] (only 0, a massless foot, is
+        implemented), `alpha` [kg/m] and `m_add_max` [kg] the added mass of grains it would carry."""
+    @property
+    def kind(self) -> str:
+        """'rigid', 'compliant' or 'granular'."""
+    @property
+    def e(self) -> Optional[float]:
+        """The contact's restitution this substrate sets, or None (the robot's e is kept)."""
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The kind's parameters as given (a platform's one damping parameter), as a dict."""
+    @property
+    def m_s(self) -> float:
+        """Platform mass [kg] (compliant only; AttributeError on another kind)."""
+    @property
+    def k_s(self) -> float:
+        """Platform spring [N/m] (compliant only)."""
+    @property
+    def zeta_s(self) -> float:
+        """Platform damping ratio c_s / (2 sqrt(k_s m_s)) [-], derived when c_s was given (compliant only)."""
+    @property
+    def c_s(self) -> float:
+        """Platform damping [N s/m], derived when zeta_s was given (compliant only)."""
+    @property
+    def k_g(self) -> float:
+        """Depth stiffness of the bed [N/m] (granular only)."""
+    @property
+    def b_g(self) -> float:
+        """Inertial drag coefficient of the bed [kg/m] (granular only)."""
+    @property
+    def m_f(self) -> float:
+        """Foot mass [kg] (granular only)."""
+    @property
+    def alpha(self) -> float:
+        """Added grain mass per depth [kg/m] (granular only)."""
+    @property
+    def m_add_max(self) -> float:
+        """The most added grain mass [kg] (granular only)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The kind, its parameters as given and e (None when unset), as a JSON-ready dict."""
+
 class Robot:
     """Parameters of the mass-spring robot (SI units); defaults are the paper's.
 
     Every argument is keyword-only; give only what differs from the paper's robot, e.g.
     ``Robot(k=6000.0)``. Give the damping as `zeta` (ratio) or `c` [N s/m], not both; neither
-    means zeta = 0.01. A bad value raises InvalidArgument (a ValueError) naming it. Robots pickle,
-    so they can be sent to other processes.
+    means zeta = 0.01. `substrate` (a Substrate) is what the robot stands on, rigid ground by
+    default; `e` defaults to the substrate's e if it sets one, else 0.8 (giving both, different,
+    is an error). A bad value raises InvalidArgument (a ValueError) naming it. Robots pickle, with
+    their substrate, so they can be sent to other processes.
     """
 
     def __init__(
@@ -39,7 +118,8 @@ class Robot:
         zeta: Optional[float] = None,
         c: Optional[float] = None,
         g: float = 2.70756,
-        e: float = 0.8,
+        e: Optional[float] = None,
+        substrate: Optional[Substrate] = None,
     ) -> None: ...
     @property
     def m_a(self) -> float:
@@ -68,6 +148,11 @@ class Robot:
     @property
     def f0(self) -> float:
         """Undamped natural frequency f0 = sqrt(k/m) / (2 pi) [Hz]."""
+    @property
+    def substrate(self) -> Substrate:
+        """What the robot stands on; its e is unset (the contact's restitution is the robot's e)."""
+    def with_substrate(self, substrate: Substrate) -> Robot:
+        """A copy of the robot standing on `substrate`, with the substrate's e if it sets one."""
 
 class State:
     """Position x [m] and velocity v [m/s] of the bottom of the thrust rod (the top of the spring)."""
@@ -159,10 +244,22 @@ class Trajectory:
     @property
     def on_ground(self) -> npt.NDArray[np.bool_]:
         """True on the ground, False airborne."""
+    @property
+    def substrate(self) -> str:
+        """The kind of substrate the case ran on: 'rigid', 'compliant' or 'granular'."""
+    @property
+    def substrate_x(self) -> npt.NDArray[np.float64]:
+        """The substrate's state [m]: the platform's y_s (compliant, from its unloaded
+        equilibrium, up positive) or the foot's depth z (granular, down positive); empty on rigid
+        ground."""
+    @property
+    def substrate_v(self) -> npt.NDArray[np.float64]:
+        """Its rate [m/s]: y_s' or z'; empty on rigid ground."""
     def __len__(self) -> int: ...
     def to_pandas(self) -> pd.DataFrame:
-        """The trajectory as a pandas.DataFrame with the columns above, one row per sample or
-        event side."""
+        """The trajectory as a pandas.DataFrame with the columns above (on_ground included), one
+        row per sample or event side; on a substrate also its state, named by kind: y_s and
+        y_s_dot (compliant) or z and z_dot (granular)."""
 
 class Result:
     """Results of one case (MODEL.md's names, SI units)."""
@@ -203,6 +300,17 @@ class Result:
     """m g h_max / positive_work (0 without lift-off) [-]."""
     n_impulses: int
     """Number of jumps of x_a' (at the start, the stop and breakpoints)."""
+    z_max: float
+    """The substrate's deepest point below the original surface [m]: the foot's depth (granular),
+    the platform's -y_s (compliant); 0 on rigid ground."""
+    substrate_work: float
+    """Work of the robot's spring on the substrate while the actuator runs, impulses left out [J]
+    (0 on rigid ground)."""
+    platform_peak: float
+    """A compliant platform's largest displacement from its rest under the robot [m]; NaN on
+    other substrates."""
+    substrate: Substrate
+    """The Substrate the case ran on (its e unset: the robot's e was the contact's)."""
     t_end: float
     """Time the case ended [s]."""
     status: str
@@ -222,7 +330,8 @@ class Result:
     method: str
     """The method that ran, 'cvode' or 'exact' (method='auto' resolved)."""
     def to_dict(self) -> dict[str, Any]:
-        """The scalar results, flights and stats as a plain dict (JSON-ready apart from NaN)."""
+        """The scalar results (with `substrate`, its kind's name), flights and stats as a plain
+        dict (JSON-ready apart from NaN)."""
 
 def natural_frequency(robot: Optional[Robot] = None) -> float:
     """Undamped natural frequency f0 = sqrt(k/m) / (2 pi) [Hz] of `robot` (default: the paper's,
@@ -261,6 +370,7 @@ def simulate(
     time_after_stop: Optional[float] = None,
     *,
     waveform: Optional[Waveform] = None,
+    substrate: Optional[Substrate] = None,
 ) -> Result:
     """Simulates one case from rest through the actuation to its end and returns its Result.
 
@@ -269,7 +379,9 @@ def simulate(
     the paper's. `method` is 'cvode' (SUNDIALS CVODE with root finding, tolerances `rtol` and
     `atol`, default 3e-10 and 1e-12), 'exact' (closed-form segments; the tolerances are not
     used; every waveform family) or 'auto' (exact where the model has closed forms, else CVODE).
-    `waveform` (a Waveform) drives the case instead of frequency and phase. `trajectory=True` records the sampled trajectory every `sample_interval` seconds
+    `waveform` (a Waveform) drives the case instead of frequency and phase. `substrate` (a
+    Substrate) puts the robot on it (``robot.with_substrate(substrate)``); a compliant or
+    granular one runs on CVODE ('exact' refuses it). `trajectory=True` records the sampled trajectory every `sample_interval` seconds
     (default 1e-4); `time_after_stop` is the time limit after T [s] (default 5). Bad values raise
     InvalidArgument (a ValueError) naming the parameter; the GIL is released while C++ runs.
     """

@@ -55,6 +55,9 @@ void add_result_columns(SweepResult&& result, py::dict& out) {
   out["positive_work"] = to_numpy(std::move(result.positive_work));
   out["efficiency"] = to_numpy(std::move(result.efficiency));
   out["n_impulses"] = to_numpy(std::move(result.n_impulses));
+  out["z_max"] = to_numpy(std::move(result.z_max));
+  out["substrate_work"] = to_numpy(std::move(result.substrate_work));
+  out["platform_peak"] = to_numpy(std::move(result.platform_peak));
   out["t_end"] = to_numpy(std::move(result.t_end));
   out["status"] = codes_to_numpy(std::move(result.status));
   out["steps"] = to_numpy(std::move(result.steps));

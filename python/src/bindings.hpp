@@ -15,6 +15,20 @@ namespace liftoff::python {
 
 namespace py = pybind11;
 
+/// A substrate as Python sees it (liftoff.Substrate): the core's Substrate and the restitution
+/// it sets for the contact, if any (None keeps the robot's e).
+struct SubstrateSpec {
+  Substrate substrate;      ///< the kind and its parameters
+  std::optional<double> e;  ///< the contact's coefficient of restitution [-], or none
+};
+
+/// Registers Substrate.
+void bind_substrate(py::module_& m);
+/// Substrate.__repr__: "Substrate.compliant(m_s=..., k_s=..., zeta_s=...)".
+std::string substrate_repr(const SubstrateSpec& spec);
+/// `robot` standing on `spec`'s substrate, with its e when it sets one; validated.
+RobotParams with_substrate(RobotParams robot, const SubstrateSpec& spec);
+
 /// Registers Robot, simulate, natural_frequency and the result classes.
 void bind_core(py::module_& m);
 /// Registers _sweep, _min_amplitude and their constants (MODES, STATUSES).

@@ -10,6 +10,7 @@ PYBIND11_MODULE(_core, m) {
   // liftoff.InvalidArgument is a ValueError, so callers may catch either.
   py::register_exception<liftoff::InvalidArgument>(m, "InvalidArgument", PyExc_ValueError);
   py::register_exception<liftoff::SolverError>(m, "SolverError", PyExc_RuntimeError);
+  liftoff::python::bind_substrate(m);  // first: Robot and simulate take a Substrate
   liftoff::python::bind_core(m);
   liftoff::python::bind_sweep(m);
   liftoff::python::bind_waveform(m);
