@@ -570,7 +570,11 @@ class OptimizeResult:
     """Seconds: candidates (building waveforms, their limit checks), simulation (the batches),
     search (CMA-ES or NSGA-II itself and the rest of the Python loop), verification, baseline, total."""
     settings: dict = field(default_factory=dict)
-    """The arguments that ran (seed, budget, terms, knots, start_at_rest, method, threads, bounds)."""
+    """The arguments that ran (seed, budget, terms, knots, start_at_rest, method, threads, bounds,
+    substrate as a dict)."""
+    substrate: Any = None
+    """The Substrate the search, the baseline and the re-simulations ran on (as given, else the
+    robot's)."""
 
     def summary(self) -> str:
         """A few lines: the optimum against the baseline."""
@@ -587,6 +591,13 @@ class OptimizeResult:
         if math.isfinite(self.ratio):
             lines.append(f"ratio of {names[self.objective]}: {self.ratio:.4f}")
         return "\n".join(lines)
+
+
+def _searched_substrate(robot: Any, substrate: Any) -> Any:
+    """The substrate as optimize was given it, else the robot's (rigid ground for None)."""
+    if substrate is not None:
+        return substrate
+    return robot.substrate if robot is not None else _core.Substrate.rigid()
 
 
 def _objective_of(objective: str, r: Any) -> float:
@@ -700,14 +711,27 @@ _BASELINES: dict = {}  # the best-sine searches that ran, by their arguments (re
 
 def _robot_key(robot: Any) -> tuple:
     r = robot or _core.Robot()
-    return tuple(float(getattr(r, name)) for name in ("m_a", "m_p", "k", "c", "g", "e"))
+    return tuple(float(getattr(r, name)) for name in ("m_a", "m_p", "k", "c", "g", "e")) + (r.substrate,)
+
+
+def _on_substrate(robot: Any, substrate: Any, method: str) -> Any:
+    """`robot` (None: the paper's) on `substrate`, or `robot` itself without one. TypeError for a
+    substrate that is not a Substrate; ValueError for the exact method on a compliant or granular one."""
+    if substrate is not None:
+        if not isinstance(substrate, _core.Substrate):
+            raise TypeError(f"substrate: expected liftoff.Substrate or None, got {type(substrate).__name__}")
+        robot = (robot or _core.Robot()).with_substrate(substrate)
+    if method == "exact" and robot is not None and robot.substrate.kind != "rigid":
+        raise ValueError(f"method = 'exact': the {robot.substrate.kind} substrate has no closed forms; use 'auto' "
+                         "(CVODE on a substrate) or 'cvode'")
+    return robot
 
 
 def optimize(objective: str = "height", family: str = "harmonics", limits: Optional[ActuatorLimits] = None,
              robot: Any = None, bounds: Optional[dict] = None, terms: int = 4, knots: int = 8,
              start_at_rest: bool = True, target: Optional[float] = None, seed: int = 0, budget: int = 20000,
              threads: Optional[int] = None, method: str = "auto", progress: bool = True,
-             client: Any = None) -> OptimizeResult:
+             client: Any = None, substrate: Any = None) -> OptimizeResult:
     """Finds the waveform of a family that is best for an objective under an actuator's limits.
 
     Args:
@@ -737,6 +761,9 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
         progress: a tqdm bar in a terminal.
         client: a dask.distributed.Client (or "auto") that evaluates each population as tasks on
             its cluster, with the same results; None runs it on the local thread pool.
+        substrate: a Substrate the robot stands on for the search, the baseline and the
+            re-simulations (None: the robot's own, rigid ground by default). On a compliant or
+            granular one 'auto' runs CVODE everywhere and 'exact' is refused.
 
     Returns:
         An OptimizeResult. A target that no candidate reaches is reported in its status, not raised.
@@ -759,6 +786,7 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
         raise TypeError(f"limits: expected liftoff.ActuatorLimits or None, got {type(limits).__name__}")
     if robot is not None and not isinstance(robot, _core.Robot):
         raise TypeError(f"robot: expected liftoff.Robot or None, got {type(robot).__name__}")
+    robot = _on_substrate(robot, substrate, method)
     if not isinstance(start_at_rest, (bool, np.bool_)):
         raise TypeError(f"start_at_rest = {start_at_rest!r}: must be True or False")
     terms = _int("terms", terms, 1, 32)
@@ -887,9 +915,10 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
                "verification": verify_time, "baseline": baseline_time, "total": total}
     settings = dict(seed=seed, budget=budget, terms=terms, knots=knots, start_at_rest=bool(start_at_rest),
                     method=method, threads=threads, bounds={k: list(v) for k, v in bounds.items()},
-                    parameters=list(space.names))
+                    parameters=list(space.names), substrate=_searched_substrate(robot, substrate).to_dict())
     return OptimizeResult(objective=objective, family=family, limits=limits, target=target, waveform=wave,
                           result=result, value=value, baseline=base_wave, baseline_result=base_result,
                           baseline_value=base_value, ratio=ratio, history=history, front=front,
                           evaluations=evaluations, baseline_history=baseline_history, status=status,
-                          message=message, runs=runs, timings=timings, settings=settings)
+                          message=message, runs=runs, timings=timings, settings=settings,
+                          substrate=_searched_substrate(robot, substrate))

@@ -136,6 +136,10 @@ def render_optimize(opt: OptimizeResult, command: Optional[str] = None, figures:
         f"- family: **{opt.family}** (parameters {', '.join(s.get('parameters', []))}); start at rest: "
         f"{s.get('start_at_rest')}",
         f"- limits: {_limits_text(opt)}",
+    ]
+    if opt.substrate is not None and opt.substrate.kind != "rigid":
+        lines.append(f"- substrate: `{opt.substrate!r}` (CVODE: no closed forms on it)")
+    lines += [
         f"- search: {'NSGA-II (pymoo)' if opt.objective == 'pareto' else 'CMA-ES (cma) with IPOP restarts'}, "
         f"seed {s.get('seed')}, budget {s.get('budget')}, {opt.evaluations} evaluations"
         + ("" if opt.objective == "pareto" else f", {opt.runs} CMA-ES runs")

@@ -2,7 +2,8 @@
 
 Layout of ``FILE.parquet/``::
 
-    _manifest.json          the sweep: grid values, method, tolerances, robot, chunk size, case count
+    _manifest.json          the sweep: grid values, method, tolerances, robots (with their substrates),
+                            chunk size, case count
     part-00000.parquet      cases [0, chunk_size)
     part-00001.parquet      cases [chunk_size, 2 chunk_size), ...
 
@@ -30,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .sweep import RESULT_COLUMNS, ArrayLike, _arguments, _frame, _Progress, _robots, _threads, _waveforms
+from .sweep import RESULT_COLUMNS, ArrayLike, _arguments, _frame, _Layout, _Progress, _robot_axes, _threads, _waveforms
 
 __all__ = [
     "DEFAULT_CHUNK",
@@ -48,7 +49,10 @@ __all__ = [
 
 FORMAT = "liftoff-sweep-dataset"
 """The manifest's `format` field, which marks a directory as a liftoff sweep dataset."""
-FORMAT_VERSION = 3  # 2: peak_power in the centre-of-mass frame, peak_power_lab added; 3: the motor's columns
+# 2: peak_power in the centre-of-mass frame, peak_power_lab added; 3: the motor's columns; 4: the substrate's
+# columns (z_max, substrate_work, platform_peak), a substrate column when several are swept, and each
+# robot's substrate in the manifest
+FORMAT_VERSION = 4
 """The version of the dataset layout this liftoff writes and reads."""
 MANIFEST = "_manifest.json"
 """The manifest's file name inside the dataset directory."""
@@ -92,16 +96,17 @@ class WriteReport:
 
 
 def _robot_record(robot: Any) -> dict:
-    return {name: float(getattr(robot, name)) for name in ("m_a", "m_p", "k", "zeta", "c", "g", "e")}
+    record: dict = {name: float(getattr(robot, name)) for name in ("m_a", "m_p", "k", "zeta", "c", "g", "e")}
+    record["substrate"] = robot.substrate.to_dict()
+    return record
 
 
 class _GridCases:
-    """A sweep of the sine over frequency x phase x amplitude x cycles (x robots)."""
+    """A sweep of the sine over frequency x phase x amplitude x cycles (x robots x substrates)."""
 
-    def __init__(self, frequency, phase, amplitude, cycles, robot) -> None:
-        self.args = _arguments(frequency, phase, amplitude, cycles, robot)
+    def __init__(self, frequency, phase, amplitude, cycles, robot, substrate=None) -> None:
+        self.args, self.layout = _arguments(frequency, phase, amplitude, cycles, robot, substrate)
         self.robots = self.args["robots"]
-        self.multi_robot = self.robots is not None and len(self.robots) > 1
         self.total = _core.grid_size(len(self.args["frequency"]), len(self.args["phase"]), len(self.args["amplitude"]),
                                      len(self.args["cycles"]), len(self.robots or []))
         self.inputs = ("frequency", "phase", "amplitude", "cycles")
@@ -116,16 +121,15 @@ class _GridCases:
         columns = _core._sweep(**self.args, first=first, count=count, **solver)
         if columns["cancelled"] or not np.all(columns["done"]):
             raise KeyboardInterrupt  # never write a part with cases missing
-        return _frame(columns, self.multi_robot)
+        return _frame(columns, self.layout)
 
 
 class _WaveformCases:
-    """A sweep of waveforms x robots (robot slowest), as liftoff.sweep(waveform=...)."""
+    """A sweep of waveforms x robots x substrates (robot slowest), as liftoff.sweep(waveform=...)."""
 
-    def __init__(self, waveform, robot) -> None:
+    def __init__(self, waveform, robot, substrate=None) -> None:
         self.waves = _waveforms(waveform)
-        self.robots = _robots(robot)
-        self.multi_robot = self.robots is not None and len(self.robots) > 1
+        self.robots, self.layout = _robot_axes(robot, substrate)
         self.total = len(self.waves) * (len(self.robots) if self.robots else 1)
         self.inputs = ("waveform",)
 
@@ -157,7 +161,7 @@ class _WaveformCases:
         merged = {name: np.concatenate([p[name] for p in pieces]) for name in pieces[0]
                   if isinstance(pieces[0][name], np.ndarray)}
         merged.update(first=first, messages=messages, cancelled=False)
-        return _frame(merged, self.multi_robot, inputs=self.inputs)
+        return _frame(merged, self.layout, inputs=self.inputs)
 
 
 def _offset(progress: Callable, done: int, total: int) -> Callable:
@@ -179,7 +183,7 @@ def _manifest(cases: Any, method: str, rtol: Optional[float], atol: Optional[flo
         "chunk_size": int(chunk_size),
         "total": int(cases.total),
         "parts": -(-int(cases.total) // int(chunk_size)),
-        "columns": _columns(cases.multi_robot, cases.inputs),
+        "columns": _columns(cases.layout, cases.inputs),
     }
 
 
@@ -189,8 +193,8 @@ def _digest(manifest: dict) -> str:
     return hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:32]
 
 
-def _columns(multi_robot: bool, inputs: tuple = ("frequency", "phase", "amplitude", "cycles")) -> list:
-    return list(inputs) + (["robot"] if multi_robot else []) + list(RESULT_COLUMNS)
+def _columns(layout: _Layout, inputs: tuple = ("frequency", "phase", "amplitude", "cycles")) -> list:
+    return list(inputs) + layout.columns() + list(RESULT_COLUMNS)
 
 
 def _differences(found: dict, wanted: dict) -> list:
@@ -211,7 +215,7 @@ def _differences(found: dict, wanted: dict) -> list:
             if key in ("total", "parts", "columns"):
                 derived.append(key)
             elif key == "robots":
-                out.append("robot")
+                out.append("robot or substrate")
             elif key == "waveforms" and isinstance(a, list) and isinstance(b, list):
                 out.append(f"waveforms: {len(a)} there, {len(b)} asked" if len(a) != len(b) else "waveforms: other values")
             else:
@@ -405,11 +409,13 @@ def write_sweep(
     waveform: Any = None,
     *,
     client: Any = None,
+    substrate: Any = None,
 ) -> WriteReport:
     """Runs a sweep (arguments as liftoff.sweep) into the Parquet dataset directory `path`.
 
     The sweep is the sine's grid (frequency and phase given) or a list of waveforms (``waveform``,
-    each run on every robot, robot slowest, as liftoff.sweep(waveform=...)). Each chunk of
+    each run on every robot, robot slowest, as liftoff.sweep(waveform=...)); `substrate` (a
+    Substrate or a list of them) is swept as in liftoff.sweep. Each chunk of
     `chunk_size` cases (default DEFAULT_CHUNK, or on resume the dataset's) is written as one part
     file as soon as it finishes, atomically. Without `resume`, an earlier sweep at `path` is
     replaced. With `resume`, the sweep at `path` must be this one (else DatasetMismatch, naming
@@ -427,11 +433,11 @@ def write_sweep(
     if waveform is not None:
         if frequency is not None or phase is not None:
             raise TypeError("write_sweep(): give frequency and phase (a sine grid) or waveform, not both")
-        cases: Any = _WaveformCases(waveform, robot)
+        cases: Any = _WaveformCases(waveform, robot, substrate)
     else:
         if frequency is None or phase is None:
             raise TypeError("write_sweep(): give frequency and phase (a sine grid), or waveform")
-        cases = _GridCases(frequency, phase, amplitude, cycles, robot)
+        cases = _GridCases(frequency, phase, amplitude, cycles, robot, substrate)
     directory = Path(path)
     total = cases.total
     threads = _threads(threads)

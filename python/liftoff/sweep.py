@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import operator
 import sys
+from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Optional, Sequence, Union
 
 import numpy as np
@@ -37,12 +38,15 @@ RESULT_COLUMNS = (
     "positive_work",
     "efficiency",
     "n_impulses",
+    "z_max",
+    "substrate_work",
+    "platform_peak",
     "t_end",
     "status",
     "steps",
 )
 """Result columns of a sweep, in MODEL.md's order, after the input columns (frequency, phase,
-amplitude, cycles, and robot when several robots are swept)."""
+amplitude, cycles, then robot and substrate when several robots or substrates are swept)."""
 
 # The categorical columns' dtypes, built once: from_codes with a ready dtype takes ~6 us, with a
 # list of categories ~100 us, a visible share of a ~6 ms sweep.
@@ -82,6 +86,43 @@ def _items(value: Any, kind: type, name: str, expected: str) -> list:
 def _robots(robot: Any) -> Optional[list]:
     """None (the paper's robot), one Robot, or a list of Robots swept as the slowest axis."""
     return None if robot is None else _items(robot, _core.Robot, "robot", "None, a Robot or a list of Robots")
+
+
+def _substrates(substrate: Any) -> Optional[list]:
+    """None (each robot's own substrate), one Substrate, or a list of Substrates swept after the robots."""
+    if substrate is None:
+        return None
+    return _items(substrate, _core.Substrate, "substrate", "None, a Substrate or a list of Substrates")
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """How the core's robot index of a sweep splits into robots x substrates (robot slowest)."""
+
+    robots: int = 1
+    substrates: int = 1
+
+    def columns(self) -> list:
+        """The input columns it adds: robot and substrate, each when several are swept."""
+        return ["robot"] * (self.robots > 1) + ["substrate"] * (self.substrates > 1)
+
+    def split(self, code: np.ndarray) -> dict:
+        """The robot and substrate columns (as columns() names them) of the core's robot column."""
+        out = {}
+        if self.robots > 1:
+            out["robot"] = code // self.substrates
+        if self.substrates > 1:
+            out["substrate"] = code % self.substrates
+        return out
+
+
+def _robot_axes(robot: Any, substrate: Any) -> tuple:
+    """The core's robot list for robots x substrates (robot slowest; None: the paper's robot) and its _Layout."""
+    robots, substrates = _robots(robot), _substrates(substrate)
+    layout = _Layout(len(robots) if robots else 1, len(substrates) if substrates else 1)
+    if substrates is not None:
+        robots = [r.with_substrate(s) for r in (robots or [_core.Robot()]) for s in substrates]
+    return robots, layout
 
 
 def _threads(threads: Optional[int]) -> Optional[int]:
@@ -125,11 +166,11 @@ class _Progress:
 _GRID_INPUTS = ("frequency", "phase", "amplitude", "cycles")
 
 
-def _frame(columns: dict, multi_robot: bool, inputs: tuple = _GRID_INPUTS) -> pd.DataFrame:
-    """The DataFrame of one sweep call: the `inputs` columns, robot for several, then RESULT_COLUMNS."""
+def _frame(columns: dict, layout: _Layout, inputs: tuple = _GRID_INPUTS) -> pd.DataFrame:
+    """The DataFrame of one sweep call: the `inputs` columns, robot and substrate for several, then RESULT_COLUMNS."""
     data = {name: columns[name] for name in inputs}
-    if multi_robot:
-        data["robot"] = columns["robot"]
+    if layout.columns():
+        data.update(layout.split(columns["robot"]))
     for name in RESULT_COLUMNS:
         data[name] = columns[name]
     data["mode"] = pd.Categorical.from_codes(columns["mode"], dtype=_MODE_DTYPE)
@@ -142,14 +183,17 @@ def _frame(columns: dict, multi_robot: bool, inputs: tuple = _GRID_INPUTS) -> pd
     return frame
 
 
-def _arguments(frequency, phase, amplitude, cycles, robot) -> dict:
-    return dict(
+def _arguments(frequency, phase, amplitude, cycles, robot, substrate=None) -> tuple:
+    """The core's _sweep arguments of a grid, and the _Layout of its robots x substrates."""
+    robots, layout = _robot_axes(robot, substrate)
+    args = dict(
         frequency=_values("frequency", frequency),
         phase=_values("phase", phase),
         amplitude=_values("amplitude", amplitude),
         cycles=_values("cycles", cycles),
-        robots=_robots(robot),
+        robots=robots,
     )
+    return args, layout
 
 
 def sweep(
@@ -167,18 +211,22 @@ def sweep(
     waveform: Any = None,
     client: Any = None,
     task_size: Optional[int] = None,
+    substrate: Any = None,
 ) -> pd.DataFrame:
     """Simulates every case of the outer product of the arguments, in parallel.
 
     Any argument may be a scalar or a 1-d array: frequency [Hz], phase [rad], amplitude [m],
-    cycles N; `robot` is None (the paper's robot), a Robot, or a list of Robots. Rows are in
-    grid order: robot slowest, then cycles, amplitude, frequency, and phase fastest. Columns:
-    the inputs, then RESULT_COLUMNS (``mode`` and ``status`` categorical). A grid whose results
-    would not fit in memory raises ValueError: use sweep_chunks.
+    cycles N; `robot` is None (the paper's robot), a Robot, or a list of Robots; `substrate` is
+    None (each robot's own), a Substrate, or a list of Substrates, each robot run on each. Rows
+    are in grid order: robot slowest, then substrate, cycles, amplitude, frequency, and phase
+    fastest. Columns: the inputs, ``robot`` and ``substrate`` (indices into the lists) when
+    several are given, then RESULT_COLUMNS (``mode`` and ``status`` categorical). A grid whose
+    results would not fit in memory raises ValueError: use sweep_chunks.
 
     With ``waveform=`` (a Waveform or a list of them) instead of frequency and phase, every robot
-    runs every waveform: one row per (robot, waveform), robot slowest, with the columns
-    ``waveform`` (its index in the list), ``robot`` for several robots, then RESULT_COLUMNS.
+    runs every waveform on every substrate: one row per (robot, substrate, waveform), robot
+    slowest, with the columns ``waveform`` (its index in the list), ``robot`` and ``substrate``
+    for several, then RESULT_COLUMNS.
 
     With ``client=`` (a dask.distributed.Client, or "auto" for the current one) the grid runs on
     the Dask cluster as tasks of `task_size` cases (default: liftoff.distributed.task_size), the
@@ -187,10 +235,10 @@ def sweep(
     if waveform is not None:
         if frequency is not None or phase is not None:
             raise TypeError("sweep(): give either frequency and phase (a grid of sines) or waveform, not both")
-        return _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol, client, task_size)
+        return _waveform_sweep(waveform, robot, substrate, method, threads, progress, rtol, atol, client, task_size)
     if frequency is None or phase is None:
         raise TypeError("sweep(): give frequency and phase (a grid of sines), or waveform")
-    args = _arguments(frequency, phase, amplitude, cycles, robot)
+    args, layout = _arguments(frequency, phase, amplitude, cycles, robot, substrate)
     total = _core.grid_size(
         len(args["frequency"]), len(args["phase"]), len(args["amplitude"]), len(args["cycles"]),
         len(args["robots"] or []),
@@ -210,7 +258,7 @@ def sweep(
             )
     finally:
         bar.close()
-    return _frame(columns, args["robots"] is not None and len(args["robots"]) > 1)
+    return _frame(columns, layout)
 
 
 def _waveforms(waveform: Any) -> list:
@@ -218,10 +266,10 @@ def _waveforms(waveform: Any) -> list:
     return _items(waveform, _core.Waveform, "waveform", "a Waveform or a list of Waveforms")
 
 
-def _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol, client=None,
+def _waveform_sweep(waveform, robot, substrate, method, threads, progress, rtol, atol, client=None,
                     task_size=None) -> pd.DataFrame:
     waves = _waveforms(waveform)
-    robots = _robots(robot)
+    robots, layout = _robot_axes(robot, substrate)
     if client is not None:
         from .distributed import batch_columns, resolve_client
 
@@ -236,7 +284,7 @@ def _waveform_sweep(waveform, robot, method, threads, progress, rtol, atol, clie
                                    atol=atol, progress=bar.callback())
     finally:
         bar.close()
-    return _frame(columns, robots is not None and len(robots) > 1, inputs=("waveform",))
+    return _frame(columns, layout, inputs=("waveform",))
 
 
 def sweep_chunks(
@@ -254,21 +302,22 @@ def sweep_chunks(
     *,
     client: Any = None,
     task_size: Optional[int] = None,
+    substrate: Any = None,
 ) -> Iterator[pd.DataFrame]:
     """Like sweep, but yields the grid as consecutive DataFrames of at most `chunk_size` rows.
 
     Memory stays bounded by one chunk (about 120 bytes per row with the input columns), so a
     grid of any size can be written out as it runs, e.g. to Parquet. The index is the grid index.
-    With ``client=`` (as in sweep) the chunks' tasks run on the Dask cluster, a few ahead.
+    `substrate` is swept as in sweep. With ``client=`` (as in sweep) the chunks' tasks run on the
+    Dask cluster, a few ahead.
     """
     if int(chunk_size) <= 0:
         raise ValueError(f"chunk_size = {chunk_size}: must be positive")
-    args = _arguments(frequency, phase, amplitude, cycles, robot)
+    args, layout = _arguments(frequency, phase, amplitude, cycles, robot, substrate)
     total = _core.grid_size(
         len(args["frequency"]), len(args["phase"]), len(args["amplitude"]), len(args["cycles"]),
         len(args["robots"] or []),
     )
-    multi_robot = args["robots"] is not None and len(args["robots"]) > 1
     if client is not None:
         from .distributed import resolve_client, sweep_chunk_columns
 
@@ -278,7 +327,7 @@ def sweep_chunks(
         if client is not None:
             for columns in sweep_chunk_columns(client, args, total, int(chunk_size), method, _threads(threads), rtol,
                                                atol, task_size, bar.callback()):
-                yield _frame(columns, multi_robot)
+                yield _frame(columns, layout)
             return
         for first in range(0, total, int(chunk_size)):
             count = min(int(chunk_size), total - first)
@@ -287,7 +336,7 @@ def sweep_chunks(
                 **args, method=method, threads=_threads(threads), rtol=rtol, atol=atol,
                 progress=bar.callback(), first=first, count=count,
             )
-            yield _frame(columns, multi_robot)
+            yield _frame(columns, layout)
     finally:
         bar.close()
 
@@ -304,15 +353,22 @@ def min_amplitude(
     threads: Optional[int] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
+    *,
+    substrate: Any = None,
 ) -> pd.DataFrame:
     """The minimum lift-off amplitude A_min [m] by the experiment's bisection on A.
 
     For each (cycles, phase, frequency): A = amplitude_max must lift off (else NaN), then the
     bracket [0, amplitude_max] halves until it is at most `resolution` wide; amplitude_min is
-    its upper end. Returns columns frequency, phase, cycles, amplitude_min, frequency fastest.
+    its upper end. `substrate` (one Substrate) puts the robot on it. Returns columns frequency,
+    phase, cycles, amplitude_min, frequency fastest.
     """
     if robot is not None and not isinstance(robot, _core.Robot):
         raise ValueError("robot: min_amplitude takes one Robot or None")
+    if substrate is not None:
+        if not isinstance(substrate, _core.Substrate):
+            raise TypeError(f"substrate = {substrate!r}: min_amplitude takes one Substrate or None")
+        robot = (robot or _core.Robot()).with_substrate(substrate)
     f = _values("frequency", frequency)
     phi = _values("phase", phase)
     n = _values("cycles", cycles)

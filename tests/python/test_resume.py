@@ -188,7 +188,7 @@ def test_read_sweep_refuses_an_incomplete_dataset(tmp_path):
     assert (report.total, report.parts, report.computed) == (240, 5, 5)
     manifest = read_manifest(out)
     assert manifest["total"] == 240 and manifest["chunk_size"] == 50 and manifest["method"] == "auto"
-    assert len(manifest["grid"]["frequency"]) == 12 and manifest["version"] == 3
+    assert len(manifest["grid"]["frequency"]) == 12 and manifest["version"] == 4
     assert_identical(read_sweep(out), small_expected())
     (out / "part-00002.parquet").unlink()
     with pytest.raises(IncompleteSweep, match="1 of 5 parts.*part-00002.parquet, cases 100 to 149"):
