@@ -15,7 +15,7 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
-from ._core import InvalidArgument, natural_frequency, simulate
+from ._core import InvalidArgument, Substrate, natural_frequency, simulate
 from .store import DEFAULT_CHUNK
 
 SHOWCASE_FIELDS = (
@@ -38,6 +38,14 @@ SHOWCASE_FIELDS = (
     ("status", ""),
 )
 METHODS = ("cvode", "exact", "auto")
+SUBSTRATE_KEYS = {
+    "rigid": ("e",),
+    "compliant": ("m_s", "k_s", "zeta_s", "c_s", "e"),
+    "granular": ("k_g", "b_g", "m_f", "alpha", "m_add_max", "e"),
+}
+"""The keys --substrate takes for each kind (each a Substrate constructor's argument)."""
+SUBSTRATE_FIELDS = ("z_max", "substrate_work", "platform_peak")
+"""The result fields that only a compliant or granular substrate gives meaning to."""
 
 _OPERATORS: dict[type, Callable[..., float]] = {
     ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
@@ -228,21 +236,27 @@ def _simulate_drive(args: argparse.Namespace):
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Prints one case as JSON; --plot draws its trajectory."""
-    tolerances = dict(rtol=args.rtol, atol=args.atol)
+    common = dict(rtol=args.rtol, atol=args.atol, substrate=args.substrate)
     wave = _simulate_drive(args)
     f0 = natural_frequency()
     if wave is None:
         result = simulate(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
-                          trajectory=args.plot is not None, **tolerances)
+                          trajectory=args.plot is not None, **common)
         record = {"frequency": args.frequency, "phase": args.phase, "amplitude": args.amplitude, "cycles": args.cycles,
                   "method": args.method, "f_over_f0": args.frequency / f0}
         duration = args.cycles / args.frequency
     else:
-        result = simulate(waveform=wave, method=args.method, trajectory=args.plot is not None, **tolerances)
+        result = simulate(waveform=wave, method=args.method, trajectory=args.plot is not None, **common)
         record = {"waveform": wave.to_dict(), "method": args.method}
         duration = wave.duration
     fields = result.to_dict()
     fields["method_used"] = fields.pop("method")  # what ran ("auto" resolved); "method" is what was asked
+    if result.substrate.kind == "rigid":  # the output of rigid ground as before substrates existed
+        for name in SUBSTRATE_FIELDS + ("substrate",):
+            fields.pop(name)
+    else:
+        record["substrate"] = (args.substrate or result.substrate).to_dict()
+        fields.pop("substrate")
     record.update(fields)
     print(json.dumps(_jsonable(record), indent=2, allow_nan=False))
     if args.plot is not None:
@@ -257,6 +271,8 @@ def run_simulate(args: argparse.Namespace) -> int:
                      f"A = {args.amplitude * 1e3:g} mm, N = {args.cycles:g}: {result.mode}, h = {result.h_max * 1e3:.2f} mm")
         else:
             title = f"{wave!r}: {result.mode}, h = {result.h_max * 1e3:.2f} mm"
+        if result.substrate.kind != "rigid":
+            title += f"\non {result.substrate!r}"
         fig = case_figure(result, t_stop=duration, title=title)
         Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(args.plot, dpi=150)
@@ -283,7 +299,8 @@ def run_sweep(args: argparse.Namespace) -> int:
     from .distributed import check_memory, connect
 
     if args.out.suffix.lower() == ".csv":  # the rows come back to this process: refuse before starting
-        check_memory(math.prod(len(v) for v in (args.frequency, args.phase, args.amplitude, args.cycles)))
+        check_memory(math.prod(len(v) for v in (args.frequency, args.phase, args.amplitude, args.cycles))
+                     * len(args.substrate or [None]))
     try:
         with connect(args.dask) as client:
             return _run_sweep(args, client)
@@ -300,7 +317,8 @@ def _run_sweep(args: argparse.Namespace, client: Any) -> int:
             if given:
                 raise ValueError(f"{flag}: only for .parquet output (a dataset directory written in chunks)")
         frame = sweep(args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles, method=args.method,
-                      threads=args.threads, rtol=args.rtol, atol=args.atol, progress=not args.quiet, client=client)
+                      threads=args.threads, rtol=args.rtol, atol=args.atol, progress=not args.quiet, client=client,
+                      substrate=args.substrate)
         _write_table(frame, args.out)
         print(f"{len(frame)} cases in {time.perf_counter() - start:.2f} s -> {args.out}", file=sys.stderr)
         return 0
@@ -309,7 +327,8 @@ def _run_sweep(args: argparse.Namespace, client: Any) -> int:
     try:
         report = write_sweep(args.out, args.frequency, args.phase, amplitude=args.amplitude, cycles=args.cycles,
                              method=args.method, threads=args.threads, rtol=args.rtol, atol=args.atol,
-                             progress=not args.quiet, chunk_size=args.chunk, resume=args.resume, client=client)
+                             progress=not args.quiet, chunk_size=args.chunk, resume=args.resume, client=client,
+                             substrate=args.substrate)
     except KeyboardInterrupt:
         print(f"the finished parts are kept in {args.out}: rerun with --resume to go on", file=sys.stderr)
         raise
@@ -326,7 +345,7 @@ def run_amin(args: argparse.Namespace) -> int:
 
     frame = min_amplitude(args.frequency, args.phase, cycles=args.cycles, resolution=args.resolution,
                           amplitude_max=args.amplitude_max, method=args.method, threads=args.threads, rtol=args.rtol,
-                          atol=args.atol, progress=not args.quiet)
+                          atol=args.atol, progress=not args.quiet, substrate=args.substrate)
     if args.out is None:
         print(frame.to_csv(index=False), end="")
     else:
@@ -369,6 +388,45 @@ def family_spec(text: str) -> tuple:
         return name, int(count)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: the count after ':' must be a whole number") from None
+
+
+def substrate_spec(text: str) -> Substrate:
+    """KIND or KIND:KEY=VALUE,... as a Substrate: rigid, compliant (m_s and k_s required) or granular."""
+    kind, sep, rest = text.strip().partition(":")
+    if kind not in SUBSTRATE_KEYS:
+        raise argparse.ArgumentTypeError(f"{text!r}: unknown substrate {kind!r} (use {', '.join(SUBSTRATE_KEYS)}, "
+                                         "e.g. compliant:m_s=0.5,k_s=2000)")
+    keys = SUBSTRATE_KEYS[kind]
+    given: dict = {}
+    for item in rest.split(",") if sep else ():
+        key, eq, value = (part.strip() for part in item.partition("="))
+        if not eq or not key:
+            raise argparse.ArgumentTypeError(f"{text!r}: {item!r} is not KEY=VALUE (keys of {kind}: {', '.join(keys)})")
+        if key not in keys:
+            raise argparse.ArgumentTypeError(f"{text!r}: unknown key {key!r} for {kind} (its keys: {', '.join(keys)})")
+        if key in given:
+            raise argparse.ArgumentTypeError(f"{text!r}: {key} is given twice")
+        try:
+            given[key] = number(value)
+        except argparse.ArgumentTypeError as error:
+            raise argparse.ArgumentTypeError(f"{text!r}: {key}: {error}") from None
+    missing = [key for key in ("m_s", "k_s") if kind == "compliant" and key not in given]
+    if missing:
+        raise argparse.ArgumentTypeError(f"{text!r}: a compliant substrate needs {' and '.join(missing)} "
+                                         "(e.g. compliant:m_s=0.5,k_s=2000)")
+    try:
+        return getattr(Substrate, kind)(**given)
+    except ValueError as error:  # the core's check, naming the parameter and its value
+        raise argparse.ArgumentTypeError(f"{text!r}: {str(error).splitlines()[0]}") from None
+
+
+def _substrate_option(p: argparse.ArgumentParser, sweep: bool = False) -> None:
+    """--substrate KIND[:KEY=VALUE,...] (repeatable for a sweep: each robot runs on each)."""
+    p.add_argument("--substrate", type=substrate_spec, default=None, action="append" if sweep else "store",
+                   metavar="KIND[:KEY=VALUE,...]",
+                   help="what the robot stands on: rigid, compliant:m_s=M,k_s=K[,zeta_s=Z|c_s=C] or "
+                        "granular[:k_g=..,b_g=..]; any of them may set e=E, the contact's restitution "
+                        "(default rigid)" + ("; repeat it to sweep several (a substrate column)" if sweep else ""))
 
 
 def interval(text: str) -> tuple:
@@ -415,7 +473,7 @@ def run_optimize(args: argparse.Namespace) -> int:
     bounds = dict(args.bound or [])
     opt = optimize(args.objective, family, limits=limits, bounds=bounds, start_at_rest=not args.allow_impulses,
                    target=args.target, seed=args.seed, budget=args.budget, threads=args.threads, method=args.method,
-                   progress=not args.quiet, **sizes)
+                   progress=not args.quiet, substrate=args.substrate, **sizes)
     command = "liftoff " + " ".join(sys.argv[1:]) if sys.argv and Path(sys.argv[0]).name == "liftoff" else None
     files = write_optimize(opt, args.out, command=command)
     print(opt.summary())
@@ -485,6 +543,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--waveform", type=waveform_file, default=None, metavar="FILE",
                    help="a waveform file: JSON (Waveform.save, to_dict) or a CSV of samples t,x (a clamped spline)")
     _solver_options(p)
+    _substrate_option(p)
     p.add_argument("--plot", metavar="FILE", default=None, help="also draw the trajectory into this image file")
     p.set_defaults(run=run_simulate, parser=p)
 
@@ -497,6 +556,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="amplitudes A [m] (default 0.004)")
     p.add_argument("--cycles", type=values, default=np.array([1.0]), metavar="N", help="drive cycles N (default 1)")
     _solver_options(p)
+    _substrate_option(p, sweep=True)
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
     p.add_argument("--out", type=_table_path, required=True, metavar="FILE",
                    help="output: FILE.parquet, a dataset directory of part files written as chunks finish "
@@ -521,6 +581,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=number, default=6.25e-6, help="bisection resolution [m] (default 6.25e-6)")
     p.add_argument("--amplitude-max", type=number, default=0.0064, help="upper end of the bracket [m] (default 0.0064)")
     _solver_options(p)
+    _substrate_option(p)
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
     p.add_argument("--out", type=_table_path, default=None, metavar="FILE",
                    help="output file: .parquet or .csv (default: CSV to stdout)")
@@ -551,6 +612,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=_chunk_size, default=20000, metavar="N", help="evaluations (default 20000)")
     p.add_argument("--seed", type=positive_int, default=0, help="the search's seed (default 0)")
     p.add_argument("--method", choices=METHODS, default="auto", help="the batches' method (default auto)")
+    _substrate_option(p)
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
