@@ -73,6 +73,17 @@ def _trajectory_frame(trajectory: Any) -> pd.DataFrame:
     return trajectory
 
 
+def _spring_extension(traj: pd.DataFrame) -> np.ndarray:
+    """The spring's extension past its rest length, which sets the contact state: x on rigid
+    ground, x - y_s on a compliant platform, x + z on a granular bed (foot at depth z)."""
+    x = traj["x"].to_numpy()
+    if "y_s" in traj.columns:
+        return x - traj["y_s"].to_numpy()
+    if "z" in traj.columns:
+        return x + traj["z"].to_numpy()
+    return x
+
+
 def height_map(df: pd.DataFrame, f0: Optional[float] = None, ax: Any = None, robot: Optional[Robot] = None,
                cmap: str = "viridis"):
     """Fig. 2: h_max [mm] over (f/f0, phi), jump-mode regions outlined, f0 marked; returns the Axes."""
@@ -211,7 +222,8 @@ def optima(df: pd.DataFrame, f0: Optional[float] = None, fig: Any = None, robot:
 
 
 def shade_contact_states(ax: Any, t: np.ndarray, x: np.ndarray, robot: Optional[Robot] = None) -> None:
-    """Shades the aerial, negative-force and positive-force ground states of x(t) behind the curves."""
+    """Shades the aerial, negative-force and positive-force ground states of x(t) behind the curves
+    (on a substrate, pass the spring's extension: x - y_s on a platform, x + z on a granular bed)."""
     t = np.asarray(t, dtype=float)
     state = contact_state(x, robot)
     if len(t) == 0:
@@ -233,7 +245,7 @@ def power_panel(trajectory: Any, ax: Any = None, t_stop: Optional[float] = None,
         traj = traj[traj["t"] <= t_max]
     ax = _new_axes(ax, figsize=(7.5, 3.0), layout="constrained")
     t = traj["t"].to_numpy()
-    shade_contact_states(ax, t, traj["x"].to_numpy(), robot)
+    shade_contact_states(ax, t, _spring_extension(traj), robot)
     ax.plot(t, np.abs(traj["xA_dot"].to_numpy()), color="k", lw=1.3, label="$|\\dot x_A|$")
     ax.set_ylabel("$|\\dot x_A|$ [m/s]")
     ax.set_xlabel("time $t$ [s]")
@@ -310,11 +322,14 @@ def amin_curves(df: pd.DataFrame, f0: Optional[float] = None, ax: Any = None, ro
 
 def case_figure(trajectory: Any, t_stop: Optional[float] = None, fig: Any = None, robot: Optional[Robot] = None,
                 title: Optional[str] = None):
-    """One case's trajectory: positions, velocities, powers and the motor's force against t, states
-    shaded; returns the Figure."""
+    """One case's trajectory: positions, the substrate's state (a platform's y_s or a granular
+    bed's foot depth z, when the case ran on one), velocities, powers and the motor's force
+    against t, states shaded; returns the Figure."""
     traj = _trajectory_frame(trajectory)
     rows = [
         ((("x", "$x$ (spring top)"), ("x_a", "$x_a$ (actuator)")), 1e3, "position [mm]"),
+        ((("y_s", "$y_s$ (platform)"),), 1e3, "platform [mm]"),
+        ((("z", "$z$ (foot depth)"),), 1e3, "foot depth [mm]"),
         ((("v", "$v = \\dot x$"), ("xA_dot", "$\\dot x_A$"), ("xa_dot", "$\\dot x_a$")), 1.0, "velocity [m/s]"),
         ((("p_def", "$P_{def}$"), ("p_ext", "$P_{ext}$"), ("p_motor", "$P_m$ (motor)")), 1.0, "power [W]"),
         ((("f_motor", "$F_m$ (motor force)"),), 1.0, "force [N]"),
@@ -324,8 +339,9 @@ def case_figure(trajectory: Any, t_stop: Optional[float] = None, fig: Any = None
     fig = _new_figure(fig, figsize=(7.5, 2.3 * len(rows) + 0.1), layout="constrained")
     axes = fig.subplots(len(rows), 1, sharex=True)
     t = traj["t"].to_numpy()
+    extension = _spring_extension(traj)
     for ax, (columns, scale, label) in zip(axes, rows):
-        shade_contact_states(ax, t, traj["x"].to_numpy(), robot)
+        shade_contact_states(ax, t, extension, robot)
         for name, text in columns:
             ax.plot(t, traj[name].to_numpy() * scale, lw=1.1, label=text)
         if t_stop is not None:
@@ -369,10 +385,11 @@ def waveform(result_or_waveform: Any, ax: Any = None, robot: Optional[Robot] = N
         if len(axes) != 3:
             raise ValueError(f"waveform(): ax must hold 3 Axes (x_a, F_m, P_m), got {len(axes)}")
     t = traj["t"].to_numpy()
+    extension = _spring_extension(traj)
     for axis, (column, scale, label, colour) in zip(axes, [("x_a", 1e3, "$x_a$ [mm]", "#1b6ac9"),
                                                             ("f_motor", 1.0, "$F_m$ [N]", "#d95f02"),
                                                             ("p_motor", 1.0, "$P_m$ [W]", "#1b9e77")]):
-        shade_contact_states(axis, t, traj["x"].to_numpy(), robot)
+        shade_contact_states(axis, t, extension, robot)
         axis.plot(t, traj[column].to_numpy() * scale, color=colour, lw=1.2)
         axis.axhline(0, color="k", lw=0.4)
         axis.set_ylabel(label)
