@@ -121,6 +121,18 @@ def test_a_waveform_store_on_the_cluster(client, tmp_path):
                                   check_exact=True)
 
 
+def test_substrates_travel_to_the_workers(client, tmp_path):
+    """Robots are pickled with their substrates: robots x substrates on the cluster, rows and store."""
+    substrates = [liftoff.Substrate.compliant(m_s=1.2, k_s=5800.0, zeta_s=0.05), liftoff.Substrate.granular(k_g=1500)]
+    grid = dict(robot=ROBOTS, substrate=substrates, progress=False)
+    expected = liftoff.sweep(F[::6], PHI[::8], **grid)
+    assert list(expected.columns[4:6]) == ["robot", "substrate"] and len(expected) == 100
+    same_frames(liftoff.sweep(F[::6], PHI[::8], client=client, task_size=7, **grid), expected)
+    out = tmp_path / "substrates.parquet"
+    write_sweep(out, F[::6], PHI[::8], chunk_size=30, client=client, **grid)
+    assert_identical(read_sweep(out), expected)
+
+
 def test_resume_keeps_the_parts_whoever_wrote_them(client, tmp_path):
     out = tmp_path / "grid.parquet"
     expected = liftoff.sweep(F, PHI, method="exact", progress=False)
