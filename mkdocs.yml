@@ -30,6 +30,7 @@ nav:
   - Waveforms: waveforms.md
   - The motor and its limits: motor.md
   - Optimal actuation: optimize.md
+  - Substrates: substrates.md
   - Sweeps and the store: sweeps.md
   - Sweeps on a Dask cluster: dask.md
   - Hardening: hardening.md
