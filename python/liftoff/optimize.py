@@ -913,12 +913,13 @@ def optimize(objective: str = "height", family: str = "harmonics", limits: Optio
     timings = {"candidates": problem.time["candidates"], "simulation": problem.time["simulation"],
                "search": max(0.0, search_time - problem.time["candidates"] - problem.time["simulation"]),
                "verification": verify_time, "baseline": baseline_time, "total": total}
+    searched = _searched_substrate(robot, substrate)
     settings = dict(seed=seed, budget=budget, terms=terms, knots=knots, start_at_rest=bool(start_at_rest),
                     method=method, threads=threads, bounds={k: list(v) for k, v in bounds.items()},
-                    parameters=list(space.names), substrate=_searched_substrate(robot, substrate).to_dict())
+                    parameters=list(space.names), substrate=searched.to_dict())
     return OptimizeResult(objective=objective, family=family, limits=limits, target=target, waveform=wave,
                           result=result, value=value, baseline=base_wave, baseline_result=base_result,
                           baseline_value=base_value, ratio=ratio, history=history, front=front,
                           evaluations=evaluations, baseline_history=baseline_history, status=status,
                           message=message, runs=runs, timings=timings, settings=settings,
-                          substrate=_searched_substrate(robot, substrate))
+                          substrate=searched)
