@@ -29,8 +29,8 @@ nav:
   - The exact method: exact.md
   - Waveforms: waveforms.md
   - The motor and its limits: motor.md
-  - Optimal actuation: optimize.md
   - Substrates: substrates.md
+  - Optimal actuation: optimize.md
   - Sweeps and the store: sweeps.md
   - Sweeps on a Dask cluster: dask.md
   - Hardening: hardening.md
