@@ -29,6 +29,7 @@ nav:
   - The exact method: exact.md
   - Waveforms: waveforms.md
   - The motor and its limits: motor.md
+  - Substrates: substrates.md
   - Optimal actuation: optimize.md
   - Substrates on the numerical path: substrates-solver.md
   - Sweeps and the store: sweeps.md
