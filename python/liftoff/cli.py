@@ -521,9 +521,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("paper", help="reproduce the paper: figures, Parquet tables and report.md (under 2 minutes)",
                        description="Runs the paper's study (Fig. 2 grid 112 f x 60 phi at A = 4 mm, N = 1; a finer "
-                                   "f scan per phase for Fig. 3; A_min curves; Fig. 4 trajectories) and writes "
-                                   "fig2_height_map.png, fig3_optima.png, fig4_trajectories.png, amin.png, "
-                                   "sweep.parquet, scan.parquet, amin.parquet and report.md into DIR.")
+                                   "f scan per phase for Fig. 3; A_min curves; Fig. 4 trajectories), then 'Beyond "
+                                   "the sine' (the optimiser) and 'Softer ground' (Fig. 2's grid on a compliant "
+                                   "platform and a granular bed), and writes the figures, the Parquet tables and "
+                                   "report.md into DIR.")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--method", choices=METHODS, default="exact", help="integration method (default exact)")
     p.add_argument("--threads", type=positive_int, default=None, help="worker threads (default: all)")

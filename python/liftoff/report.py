@@ -198,6 +198,20 @@ def _beyond(results: StudyResults, out: Path, log: Callable[[str], None], stage_
     return section["markdown"]
 
 
+def _softer(results: StudyResults, out: Path, log: Callable[[str], None], stage_times: dict,
+            progress: bool) -> Optional[str]:
+    """The "Softer ground" section: the map and the optima on a compliant platform and a granular bed."""
+    config = results.config.softer_ground
+    if config is None:
+        return None
+    from .softer_ground import softer_ground
+
+    t = time.perf_counter()
+    section = softer_ground(results.robot, config, out, threads=results.config.threads, log=log, progress=progress)
+    stage_times["softer_ground"] = time.perf_counter() - t
+    return section["markdown"]
+
+
 def _status_line(results: StudyResults) -> str:
     frames = {"Fig. 2 grid": results.grid, "Fig. 3 scan": results.scan, "φ = π/2 scan": results.half_pi}
     parts = []
@@ -232,6 +246,9 @@ def write_paper(out: Path, config: StudyConfig, progress: bool = True, log: Call
     _write_table(results.amin, out / "amin.parquet")
     stage_times["parquet"] = time.perf_counter() - t
     beyond = _beyond(results, out, log, stage_times)
+    softer = _softer(results, out, log, stage_times, progress)
+    sections = "\n".join(part for part in (beyond, softer) if part)
     wall = time.perf_counter() - start
-    (out / "report.md").write_text(render_report(results, claims, wall, stage_times, beyond), encoding="utf-8")
+    (out / "report.md").write_text(render_report(results, claims, wall, stage_times, sections or None),
+                                   encoding="utf-8")
     return results, claims, wall

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from ._core import Result, Robot, simulate
+from .softer_ground import SofterGroundConfig
 from .sweep import min_amplitude, sweep
 
 __all__ = ["StudyConfig", "StudyResults", "run_study"]
@@ -67,6 +68,8 @@ class StudyConfig:
     """The study's name in the report ('paper' or 'quick')."""
     beyond_budgets: Optional[dict] = None
     """Evaluations of each "Beyond the sine" search (None: optimize_report.BEYOND_BUDGETS; {}: skip it)."""
+    softer_ground: Optional[SofterGroundConfig] = field(default_factory=SofterGroundConfig.paper)
+    """The "Softer ground" section's grids (None: skip it)."""
 
     @classmethod
     def paper(cls, **overrides) -> "StudyConfig":
@@ -106,6 +109,7 @@ class StudyConfig:
             continuous_cycles=10.0,
             name="quick",
             beyond_budgets={"height": 60, "liftoff_time": 40, "positive_work": 40, "pareto": 80},
+            softer_ground=SofterGroundConfig.quick(),
         )
         args.update(overrides)
         return cls(**args)
