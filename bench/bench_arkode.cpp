@@ -16,7 +16,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -373,6 +373,29 @@ struct Case {
   double f, phi;
 };
 
+// This thread's CPU time [s]: time while descheduled by other load does not count.
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// Runs fn(i) on every case `repeat` times; returns the mean over cases of each case's best
+// (least disturbed) CPU time [us].
+template <class Fn>
+double best_us_per_case(std::size_t n, int repeat, Fn&& fn) {
+  std::vector<double> best(n, HUGE_VAL);
+  for (int r = 0; r < repeat; ++r)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t0 = cpu_now();
+      fn(i);
+      best[i] = std::min(best[i], cpu_now() - t0);
+    }
+  double sum = 0.0;
+  for (double b : best) sum += b;
+  return 1e6 * sum / double(n);
+}
+
 std::vector<Case> grid(bool quick) {
   // A subsample of the paper's grid: linspace(2, 30, 112) x 2 pi j / 60.
   const int fstep = quick ? 16 : 4, pstep = quick ? 12 : 4;
@@ -396,7 +419,8 @@ liftoff::RobotParams robot_on(Sub s) {
   return r;
 }
 
-std::vector<double> reference(Sub s, const std::vector<Case>& cases, liftoff::Method method, double rtol, double* us) {
+std::vector<double> reference(Sub s, const std::vector<Case>& cases, liftoff::Method method, double rtol, int repeat,
+                              double* us) {
   liftoff::SolverOptions o;
   o.method = method;
   o.rtol = rtol;
@@ -404,16 +428,16 @@ std::vector<double> reference(Sub s, const std::vector<Case>& cases, liftoff::Me
   o.motor = false;
   liftoff::Simulator sim(o);
   const liftoff::RobotParams r = robot_on(s);
-  std::vector<double> h;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (const Case& c : cases) {
+  std::vector<double> h(cases.size());
+  liftoff::JumpResult res;
+  const double t = best_us_per_case(cases.size(), repeat, [&](std::size_t i) {
     liftoff::Actuation a;
-    a.frequency = c.f;
-    a.phase = c.phi;
-    const liftoff::JumpResult res = sim.run(r, a);
-    h.push_back(res.status == liftoff::Status::ok ? res.h_max : NAN);
-  }
-  if (us) *us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / cases.size();
+    a.frequency = cases[i].f;
+    a.phase = cases[i].phi;
+    sim.run(r, a, res);
+    h[i] = res.status == liftoff::Status::ok ? res.h_max : NAN;
+  });
+  if (us) *us = t;
   return h;
 }
 
@@ -425,16 +449,10 @@ Row measure(SUNContext ctx, Sub s, const Scheme& sc, double rtol, const std::vec
   if (sc.erk) I = std::make_unique<ErkIntegrator>(ctx, &M, sc.table, rtol, atol_for(rtol));
   else I = std::make_unique<CvodeIntegrator>(ctx, &M, sc.table == 1, rtol, atol_for(rtol));
   std::vector<double> h(cases.size());
-  double best = HUGE_VAL;
-  for (int r = 0; r < repeat; ++r) {
-    I->steps = I->rhs = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      M = Model(s, cases[i].f, cases[i].phi);
-      h[i] = run_case(*I, M);
-    }
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
+  const double us = best_us_per_case(cases.size(), repeat, [&](std::size_t i) {
+    M = Model(s, cases[i].f, cases[i].phi);
+    h[i] = run_case(*I, M);
+  });
   std::vector<double> err;
   int failed = 0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -443,20 +461,46 @@ Row measure(SUNContext ctx, Sub s, const Scheme& sc, double rtol, const std::vec
     else err.push_back(rel_err(h[i], ref[i]));
   }
   if (h_out) *h_out = h;
-  const double n = double(cases.size());
+  const double n = double(cases.size()) * repeat;  // the counters ran over every repeat
   return Row{sc.name, rtol, median(err), err.empty() ? NAN : *std::max_element(err.begin(), err.end()),
-             1e6 * best / n, I->steps / n, I->rhs / n, failed};
+             us, I->steps / n, I->rhs / n, failed};
 }
 
-// Time per case at a given median error: log-log interpolation along the tolerance sweep (rows
+// ERK tables' observed order: fixed steps h and h/2 on x'' = -x over [0, 4].
+int osc_rhs(double, N_Vector y, N_Vector yd, void*) {
+  const double* a = N_VGetArrayPointer(y);
+  double* d = N_VGetArrayPointer(yd);
+  d[0] = a[1], d[1] = -a[0];
+  return 0;
+}
+double observed_order(SUNContext ctx, int table) {
+  double err[2];
+  for (int i = 0; i < 2; ++i) {
+    N_Vector y = N_VNew_Serial(2, ctx);
+    N_VGetArrayPointer(y)[0] = 1.0, N_VGetArrayPointer(y)[1] = 0.0;
+    void* mem = ERKStepCreate(osc_rhs, 0.0, y, ctx);
+    if (table >= 0) ERKStepSetTableNum(mem, static_cast<ARKODE_ERKTableID>(table));
+    ERKStepSetFixedStep(mem, i == 0 ? 0.1 : 0.05);
+    ERKStepSetStopTime(mem, 4.0);
+    double t = 0.0;
+    ERKStepEvolve(mem, 4.0, y, &t, ARK_NORMAL);
+    err[i] = std::fabs(N_VGetArrayPointer(y)[0] - std::cos(4.0));
+    ERKStepFree(&mem);
+    N_VDestroy(y);
+  }
+  return std::log2(err[0] / err[1]);
+}
+
+// Time per case at a given median (or max) error: log-log interpolation along the tolerance sweep (rows
 // in order of decreasing rtol), at the first bracketing pair. NaN outside the sweep's range.
-double time_at(const std::vector<Row>& rows, const std::string& scheme, double target) {
+double time_at(const std::vector<Row>& rows, const std::string& scheme, double target, bool use_max) {
   const Row* prev = nullptr;
   for (const Row& r : rows) {
     if (r.scheme != scheme) continue;
-    if (prev && !std::isnan(prev->med) && !std::isnan(r.med) && prev->med >= target && r.med <= target) {
-      if (prev->med == r.med) return r.us;
-      const double a = std::log(prev->med / target) / std::log(prev->med / r.med);
+    const double e0 = prev ? (use_max ? prev->max : prev->med) : NAN, e1 = use_max ? r.max : r.med;
+    if (prev && !std::isnan(e0) && !std::isnan(e1) && e0 >= target && e1 <= target) {
+      if (e0 == e1) return r.us;
+      const double a = std::log(e0 / target) / std::log(e0 / e1);
       return std::exp(std::log(prev->us) + a * (std::log(r.us) - std::log(prev->us)));
     }
     prev = &r;
@@ -488,18 +532,23 @@ int main(int argc, char** argv) {
   std::printf("cases: %zu (f in [2, 30] Hz x phi in [0, 2 pi)), best of %d, atol = rtol * %.3g m\n", cases.size(),
               cfg.repeat, atol_for(1.0));
   std::printf("error: |h - h_ref| / max(h_ref, 0.1 mm); h_ref: liftoff::simulate, CVODE, rtol 1e-13\n");
+  std::printf("time: this thread's CPU time, each case's best of the repeats, mean over the cases\n");
+  std::printf("ERK tables' observed order at fixed steps (x'' = -x, h = 0.1 and 0.05): default %.2f, "
+              "DORMAND_PRINCE_7_4_5 %.2f, VERNER_8_5_6 %.2f, FEHLBERG_13_7_8 %.2f\n",
+              observed_order(ctx, -1), observed_order(ctx, ARKODE_DORMAND_PRINCE_7_4_5),
+              observed_order(ctx, ARKODE_VERNER_8_5_6), observed_order(ctx, ARKODE_FEHLBERG_13_7_8));
 
   std::vector<std::string> summary;
   for (Sub s : {Sub::rigid, Sub::compliant, Sub::granular}) {
     std::printf("\n## %s\n\n", sub_name(s));
     double us_prod = 0.0;
-    const std::vector<double> ref = reference(s, cases, liftoff::Method::cvode, 1e-13, nullptr);
-    const std::vector<double> prod = reference(s, cases, liftoff::Method::cvode, 3e-10, &us_prod);
+    const std::vector<double> ref = reference(s, cases, liftoff::Method::cvode, 1e-13, 1, nullptr);
+    const std::vector<double> prod = reference(s, cases, liftoff::Method::cvode, 3e-10, cfg.repeat, &us_prod);
     int ref_failed = 0;
     for (double h : ref) ref_failed += std::isnan(h);
     if (ref_failed) std::printf("reference: %d cases failed and are left out\n", ref_failed);
     if (s == Sub::rigid) {  // the reference against the closed forms
-      const std::vector<double> ex = reference(s, cases, liftoff::Method::exact, 3e-10, nullptr);
+      const std::vector<double> ex = reference(s, cases, liftoff::Method::exact, 3e-10, 1, nullptr);
       std::vector<double> e;
       for (std::size_t i = 0; i < cases.size(); ++i) e.push_back(rel_err(ref[i], ex[i]));
       std::printf("reference vs the exact method: median %.2e, max %.2e\n", median(e), *std::max_element(e.begin(), e.end()));
@@ -510,6 +559,7 @@ int main(int argc, char** argv) {
     schemes.push_back({"erk-default(4)", true, -1});
     schemes.push_back({"erk-dp-7-4-5", true, ARKODE_DORMAND_PRINCE_7_4_5});
     schemes.push_back({"erk-verner-8-5-6", true, ARKODE_VERNER_8_5_6});
+    schemes.push_back({"erk-fehlberg-13-7-8", true, ARKODE_FEHLBERG_13_7_8});
 
     // Sanity: the own loop at tight tolerance against liftoff::simulate.
     {
@@ -550,24 +600,29 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       }
 
-    // At equal accuracy: the production CVODE scheme's median error at its default rtol 3e-10.
+    // At equal accuracy: the production CVODE scheme's error at its default rtol 3e-10, median
+    // and max over the grid.
     const std::string base = schemes[s == Sub::granular ? 1 : 0].name;
-    double target = NAN;
+    double target[2] = {NAN, NAN};
     for (const Row& r : rows)
-      if (r.scheme == base && std::fabs(r.rtol / 3e-10 - 1.0) < 1e-9) target = r.med;
-    const double t_cv = time_at(rows, base, target);
-    std::printf("\nat equal accuracy (median error %.2e, %s at rtol 3e-10):\n\n", target, base.c_str());
-    std::printf("| integrator | us/case at that error | vs %s |\n|---|---|---|\n", base.c_str());
+      if (r.scheme == base && std::fabs(r.rtol / 3e-10 - 1.0) < 1e-9) target[0] = r.med, target[1] = r.max;
+    const double t_cv[2] = {time_at(rows, base, target[0], false), time_at(rows, base, target[1], true)};
+    std::printf("\nat equal accuracy (%s's errors at rtol 3e-10: median %.2e, max %.2e), interpolated:\n\n", base.c_str(),
+                target[0], target[1]);
+    std::printf("| integrator | us/case at the median error | vs %s | us/case at the max error | vs %s |\n", base.c_str(),
+                base.c_str());
+    std::printf("|---|---|---|---|---|\n");
     std::string best = base;
-    double best_t = t_cv;
+    double best_t = t_cv[0];
     for (const Scheme& sc : schemes) {
-      const double tt = time_at(rows, sc.name, target);
-      std::printf("| %s | %.1f | %.2fx |\n", sc.name.c_str(), tt, tt / t_cv);
-      if (tt < best_t) best_t = tt, best = sc.name;
+      const double tm = time_at(rows, sc.name, target[0], false), tx = time_at(rows, sc.name, target[1], true);
+      std::printf("| %s | %.1f | %.2fx | %.1f | %.2fx |\n", sc.name.c_str(), tm, tm / t_cv[0], tx, tx / t_cv[1]);
+      if (tm < best_t) best_t = tm, best = sc.name;
     }
-    char line[256];
-    std::snprintf(line, sizeof line, "%s: fastest at median error %.2e is %s (%.1f us/case; %s %.1f us/case, %.2fx)",
-                  sub_name(s), target, best.c_str(), best_t, base.c_str(), t_cv, t_cv / best_t);
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "%s: fastest at median error %.2e is %s, %.1f us/case against %s's %.1f (%.2fx faster)", sub_name(s),
+                  target[0], best.c_str(), best_t, base.c_str(), t_cv[0], t_cv[0] / best_t);
     summary.push_back(line);
   }
   std::printf("\n## summary\n\n");
