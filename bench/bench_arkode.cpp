@@ -326,6 +326,9 @@ double run_case(Integrator& I, Model& M) {
       continue;
     }
     if (!M.running) break;  // the time limit
+    // In the air, x at the stop is a candidate apex: the stop impulse can turn v from rising to
+    // falling, a maximum of x that no v root sees.
+    if (!M.ground) apex = std::max(apex, y[0]);
     y[1] += M.ma_m * M.A * M.w * std::cos(M.w * M.T + M.phi);  // the stop impulse
     M.running = false;
     if (!M.ground && M.sub != Sub::compliant) return ballistic();
@@ -341,6 +344,7 @@ double run_case(Integrator& I, Model& M) {
 
 struct Config {
   bool quick = false;
+  bool check = false;  // only the references and the own loop's agreement, no sweep
   int repeat = 3;
 };
 
@@ -514,12 +518,14 @@ int main(int argc, char** argv) {
   Config cfg;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) cfg.quick = true;
+    else if (!std::strcmp(argv[i], "--check")) cfg.check = true;
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) cfg.repeat = std::max(1, std::atoi(argv[++i]));
     else {
       std::printf(
-          "liftoff_bench_arkode [--quick] [--repeat N]: ARKODE ERKStep against CVODE on the three\n"
+          "liftoff_bench_arkode [--quick] [--check] [--repeat N]: ARKODE ERKStep against CVODE on the three\n"
           "substrates (paper sine, A = 4 mm, N = 1), a tolerance sweep each, errors of h_max against\n"
-          "liftoff::simulate (CVODE, rtol 1e-13). --quick: a 7 x 5 grid; --repeat: best of N (3).\n");
+          "liftoff::simulate (CVODE, rtol 1e-13). --quick: a 7 x 5 grid; --check: only the own loop's\n"
+          "agreement with liftoff::simulate, no sweep; --repeat: best of N (3).\n");
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }
   }
@@ -561,9 +567,9 @@ int main(int argc, char** argv) {
     schemes.push_back({"erk-verner-8-5-6", true, ARKODE_VERNER_8_5_6});
     schemes.push_back({"erk-fehlberg-13-7-8", true, ARKODE_FEHLBERG_13_7_8});
 
-    // Sanity: the own loop at tight tolerance against liftoff::simulate.
-    {
-      const Scheme& own = schemes[s == Sub::granular ? 1 : 0];
+    // Sanity: the own loop at tight tolerance against liftoff::simulate, with CVODE and with the
+    // ERK table measured fastest here (Dormand-Prince).
+    for (const Scheme& own : {schemes[s == Sub::granular ? 1 : 0], schemes[s == Sub::granular ? 3 : 2]}) {
       std::vector<double> h;
       measure(ctx, s, own, 1e-13, cases, ref, 1, &h);
       std::vector<double> e;
@@ -587,6 +593,7 @@ int main(int argc, char** argv) {
       std::printf("liftoff::simulate at its defaults (rtol 3e-10, motor off): %.1f us/case, median error %.2e, max %.2e\n\n",
                   us_prod, median(e), *std::max_element(e.begin(), e.end()));
     }
+    if (cfg.check) continue;
 
     std::printf("| integrator | rtol | median err | max err | us/case | steps/case | RHS/case | failed |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
