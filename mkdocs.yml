@@ -34,6 +34,7 @@ nav:
   - Sweeps on a Dask cluster: dask.md
   - Hardening: hardening.md
   - Performance: performance.md
+  - ARKODE against CVODE: arkode.md
   - The paper's claims: claims.md
   - Layout: layout.md
   - Python API: api.md
