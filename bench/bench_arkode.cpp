@@ -283,7 +283,7 @@ double run_case(Integrator& I, Model& M) {
     apex = std::max(apex, y[1] > 0.0 ? y[0] + 0.5 * y[1] * y[1] / M.g : y[0]);
     close_flight();
     I.harvest();
-    return h_max;  // flown
+    return h_max;  // a flight is open here, so h_max is its apex or higher
   };
   restart(0.0);
   for (;;) {
