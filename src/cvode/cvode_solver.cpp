@@ -9,19 +9,14 @@
 #include <cmath>
 #include <limits>
 
+#include "cvode/case_budget.hpp"
 #include "simulate/recorder.hpp"
 
 namespace liftoff::detail {
 
 namespace {
 constexpr double kInactive = 1.0;  // value of a root slot that cannot fire in this phase
-// CVODE's root search tells signs apart by products (g_lo * g_mid < 0), which can underflow to
-// 0: the search then never ends (SUNDIALS 6.4.1, met with a subnormal amplitude, where v at an
-// apex came out as 7e-315). Subnormal root values are raised to the smallest normal number,
-// with their sign, which every ordinary partner keeps apart from 0; a search that still does not
-// end within this many root evaluations without a step fails the step instead.
-constexpr long kMaxRootSearch = 10000;
-}
+}  // the root search's guard, kMaxRootSearch, is in case_budget.hpp
 
 CvodeSolver::CvodeSolver(const SolverOptions& options) : options_(options) {
   using namespace sundials;
@@ -280,30 +275,16 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
     t_done = te;
   };
   while (!done) {
-    if (rec.events() > options_.max_events) {
-      finish(Status::event_limit, t, "more than max_events = " + std::to_string(options_.max_events) + " events");
+    if (const auto stop = check_budget(mem_.get(), options_, rec.events(), out.stats.steps)) {
+      finish(stop->status, t, stop->message);
       break;
     }
-    long used = 0;
-    CVodeGetNumSteps(mem_.get(), &used);
-    const long left = options_.max_steps - (out.stats.steps + used);
-    if (left <= 0) {
-      finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
-      break;
-    }
-    CVodeSetMaxNumSteps(mem_.get(), left);
     const double tstop = phase_.running ? piece_end() : t_limit_;
     const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
     const int flag = CVode(mem_.get(), tout, y_.get(), &t, CV_ONE_STEP);
     if (flag < 0) {
-      if (flag == CV_TOO_MUCH_WORK) {
-        finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
-      } else {
-        const std::string cut = root_search_cut_ ? "the root search did not end within " +
-                                                         std::to_string(kMaxRootSearch) + " evaluations; "
-                                                   : "";
-        finish(Status::solver_failure, t, sundials::flag_name(flag) + ": " + cut + error_);
-      }
+      const CaseStop stop = failed_step(flag, root_search_cut_, error_, options_);
+      finish(stop.status, t, stop.message);
       break;
     }
     if (flag == CV_ROOT_RETURN) {

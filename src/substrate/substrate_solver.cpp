@@ -10,13 +10,13 @@
 #include <cmath>
 #include <limits>
 
+#include "cvode/case_budget.hpp"
 #include "simulate/recorder.hpp"
 
 namespace liftoff::detail {
 
 namespace {
 constexpr double kInactive = 1.0;     // value of a root slot that cannot fire in this phase
-constexpr long kMaxRootSearch = 10000;  // as in cvode_solver.cpp: a root search that does not end fails the step
 constexpr int kMaxExtraRoots = 4;
 }  // namespace
 
@@ -285,30 +285,16 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
     t_done = te;
   };
   while (!done) {
-    if (rec.events() > options_.max_events) {
-      finish(Status::event_limit, t, "more than max_events = " + std::to_string(options_.max_events) + " events");
+    if (const auto stop = check_budget(it_->mem, options_, rec.events(), out.stats.steps)) {
+      finish(stop->status, t, stop->message);
       break;
     }
-    long used = 0;
-    CVodeGetNumSteps(it_->mem, &used);
-    const long left = options_.max_steps - (out.stats.steps + used);
-    if (left <= 0) {
-      finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
-      break;
-    }
-    CVodeSetMaxNumSteps(it_->mem, left);
     const double tstop = phase_.running ? piece_end() : t_limit_;
     const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
     const int flag = CVode(it_->mem, tout, it_->y.get(), &t, CV_ONE_STEP);
     if (flag < 0) {
-      if (flag == CV_TOO_MUCH_WORK) {
-        finish(Status::step_limit, t, "more than max_steps = " + std::to_string(options_.max_steps) + " steps");
-      } else {
-        const std::string cut = root_search_cut_ ? "the root search did not end within " +
-                                                         std::to_string(kMaxRootSearch) + " evaluations; "
-                                                   : "";
-        finish(Status::solver_failure, t, sundials::flag_name(flag) + ": " + cut + error_);
-      }
+      const CaseStop stop = failed_step(flag, root_search_cut_, error_, options_);
+      finish(stop.status, t, stop.message);
       break;
     }
     account(t);
