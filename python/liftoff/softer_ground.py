@@ -35,6 +35,8 @@ TABLE = "softer_ground.parquet"
 """The section's table: every ground's map, one after the other (column `ground`)."""
 MODES = ("single", "stutter")
 """The jump modes whose optima the section compares."""
+PAPER_PHASES = (math.pi / 2, 3 * math.pi / 2)
+"""The paper's two phases of Fig. 3's discussion: its stutter jump (0.72 f0) and its best single jump (1.55 f0)."""
 
 
 @dataclass
@@ -101,6 +103,21 @@ def _refined(best: Optional[pd.Series], mode: str, config: SofterGroundConfig, r
     return found, len(local)
 
 
+def _at_phase(frame: pd.DataFrame, phase: float, config: SofterGroundConfig, robot: Robot,
+              substrate: Optional[Substrate], threads: Optional[int]) -> tuple[pd.Series, int]:
+    """Fig. 3's optimum at one phase: the best jump over f at the map's phase nearest `phase`,
+    refined on a finer f grid one map cell either side; returns it and the cases run."""
+    phases = np.unique(frame["phase"].to_numpy())
+    nearest = float(phases[np.argmin(np.abs(phases - phase))])
+    rows = frame[frame["phase"] == nearest]
+    best = rows.loc[rows["h_max"].idxmax()]
+    df = float(np.diff(config.frequencies).mean())
+    f = np.linspace(max(best["frequency"] - df, 1e-3), best["frequency"] + df, 2 * config.refine + 1)
+    local = _run(f, nearest, config, robot, substrate, threads, progress=False)
+    found = local.loc[local["h_max"].idxmax()]
+    return (found if found["h_max"] >= best["h_max"] else best), len(local)
+
+
 def _draw(maps: dict, f0: float, robot: Robot, out: Path) -> None:
     """The section's two figures into `out`."""
     import matplotlib.pyplot as plt
@@ -158,6 +175,10 @@ def softer_ground(robot: Robot, config: SofterGroundConfig, out: Path, threads: 
             best, n = _refined(_optimum(frame, mode), mode, config, robot, substrate, threads)
             optima[(name, mode)] = best
             cases[name] += n
+        for phase in PAPER_PHASES:
+            best, n = _at_phase(frame, phase, config, robot, substrate, threads)
+            optima[(name, phase)] = best
+            cases[name] += n
         seconds[name] = time.perf_counter() - start
     table = pd.concat([m.assign(ground=name) for name, m in maps.items()], ignore_index=True)
     table.attrs = {}
@@ -195,13 +216,24 @@ def _markdown(robot: Robot, config: SofterGroundConfig, ground_list: list, optim
         f"{config.refine} × {config.refine} grid spanning one map cell either side. The restitution at touchdown is "
         f"the robot's, e = {robot.e:g}.",
         "",
+        "The best case of each mode anywhere on the map:",
+        "",
         "| ground | single f/f0 | single φ | single h [mm] | stutter f/f0 | stutter φ | stutter h [mm] | cases | time [s] |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, _ in ground_list:
         lines.append(f"| {name} | {_cell(optima[(name, 'single')], f0)} | {_cell(optima[(name, 'stutter')], f0)} | "
                      f"{cases[name]} | {seconds[name]:.1f} |")
-    lines += ["", "How the optima move from rigid ground:", ""]
+    lines += ["", "Fig. 3's optima at the paper's two phases (the best jump over f at each, refined on "
+              f"{2 * config.refine + 1} frequencies one map cell either side):", "",
+              "| ground | φ = π/2: f/f0 | h [mm] | mode | φ = 3π/2: f/f0 | h [mm] | mode |", "|---|---|---|---|---|---|---|"]
+    for name, _ in ground_list:
+        cells = []
+        for phase in PAPER_PHASES:
+            row = optima[(name, phase)]
+            cells.append(f"{row['frequency'] / f0:.3f} | {row['h_max'] * 1e3:.2f} | {row['mode']}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", "How each mode's best case on the map moves from rigid ground:", ""]
     for name, _ in ground_list[1:]:
         for mode in MODES:
             lines.append(_describe(name, mode, optima[("rigid", mode)], optima[(name, mode)], f0))

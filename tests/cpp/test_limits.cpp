@@ -74,7 +74,8 @@ TEST_CASE("force and power limits: impulses break them at once, a rest-to-rest d
   // once made the fuzzer's case record 3 million rows) gives the same first time and peak time.
   SolverOptions fine;
   fine.sample_interval = 1e-9;
-  const LimitCheck& g = *check_limits(robot, Waveform(smooth), lim, fine).find("force");
+  const LimitReport fine_report = check_limits(robot, Waveform(smooth), lim, fine);
+  const LimitCheck& g = *fine_report.find("force");
   CHECK(g.t_first == f.t_first);
   CHECK(g.t_peak == f.t_peak);
 }
