@@ -49,6 +49,8 @@ struct Ground {
 // the lift margin (on the ground after T), the granular bed's held/intruding switch.
 enum { kGap = 0, kVel = 1, kMargin = 2, kSwitch = 3, kRoots = 4 };
 constexpr double kInactive = 1.0;
+constexpr int kMaxEvents = 10000;  // production's default max_events
+std::string g_last_error;  // the last failure's message (the integrators' handlers keep it quiet)
 
 // MODEL.md's robot on one substrate, driven by the sine; the hybrid mode lives here too.
 struct Model {
@@ -211,7 +213,6 @@ int roots_cb(double t, N_Vector y, double* gv, void* p) {
   return 0;
 }
 
-std::string g_last_error;  // the last integrator failure's message (the handlers keep it quiet)
 void quiet_cvode(int, const char*, const char* fn, char* msg, void*) { g_last_error = std::string(fn) + ": " + msg; }
 void quiet_arkode(int, const char*, const char* fn, char* msg, void*) { g_last_error = std::string(fn) + ": " + msg; }
 
@@ -442,6 +443,7 @@ double run_case(Integrator& I, Model& M) {
     return false;
   };
   restart(0.0);
+  int events = 0;
   for (;;) {
     const double tstop = M.running ? M.T : t_limit;
     const int flag = I.advance(tstop, &t);
@@ -452,6 +454,11 @@ double run_case(Integrator& I, Model& M) {
     if (flag == 1) {
       int info[kRoots] = {0, 0, 0, 0};
       I.root_info(info);
+      if (++events > kMaxEvents) {  // production's max_events: the case fails
+        I.harvest();
+        g_last_error = "more than " + std::to_string(kMaxEvents) + " events";
+        return NAN;
+      }
       bool restarted = false;
       if (info[kSwitch] != 0) {  // granular.cpp's on_root: the mode from the state
         M.intruding = M.yields(y, M.xa2(t));
@@ -521,6 +528,7 @@ struct Config {
   bool quick = false;
   bool check = false;  // only the references, the own loop's agreement and its steps, no sweep
   int repeat = 3;
+  std::string only;  // one substrate by name (empty: all)
 };
 
 // An integrator for the loop: the non-stiff phases' stepper and, optionally, CVODE BDF + Newton
@@ -702,11 +710,16 @@ double observed_order(SUNContext ctx, int table) {
 }
 
 // Time per case at a given median (or max) error: log-log interpolation along the tolerance sweep
-// (rows in order of decreasing rtol), at the first bracketing pair. NaN outside the sweep's range.
+// (rows in order of decreasing rtol), at the first bracketing pair of rows without failed cases.
+// NaN outside the sweep's range.
 double time_at(const std::vector<Row>& rows, const std::string& scheme, double target, bool use_max) {
   const Row* prev = nullptr;
   for (const Row& r : rows) {
     if (r.scheme != scheme) continue;
+    if (r.failed > 0) {  // a row with failed cases is not at equal accuracy: it breaks the sweep
+      prev = nullptr;
+      continue;
+    }
     const double e0 = prev ? (use_max ? prev->max : prev->med) : NAN, e1 = use_max ? r.max : r.med;
     if (prev && !std::isnan(e0) && !std::isnan(e1) && e0 >= target && e1 <= target) {
       if (e0 == e1) return r.us;
@@ -726,13 +739,14 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--quick")) cfg.quick = true;
     else if (!std::strcmp(argv[i], "--check")) cfg.check = true;
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) cfg.repeat = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) cfg.only = argv[++i];
     else {
       std::printf(
-          "liftoff_bench_arkode [--quick] [--check] [--repeat N]: ARKODE ERKStep against CVODE on the three\n"
+          "liftoff_bench_arkode [--quick] [--check] [--repeat N] [--only SUBSTRATE]: ARKODE ERKStep against CVODE on the three\n"
           "substrates and a stiff bed (paper sine, A = 4 mm, N = 1), a tolerance sweep each, errors of h_max\n"
           "against liftoff::simulate (CVODE, rtol 1e-13). --quick: a 7 x 5 grid (the stiff bed 4 x 3), fewer\n"
           "tolerances; --check: only the own loop's agreement and steps against liftoff::simulate, no sweep;\n"
-          "--repeat: best of N (3).\n");
+          "--repeat: best of N (3); --only: rigid, compliant, granular or granular-stiff.\n");
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }
   }
@@ -741,17 +755,20 @@ int main(int argc, char** argv) {
   const std::vector<double> rtols = cfg.quick ? std::vector<double>{1e-6, 1e-8, 3e-10, 1e-10, 1e-11}
                                               : std::vector<double>{1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9,
                                                                     3e-10, 1e-10, 3e-11, 1e-11};
-  // The stiff bed (k_g = 1e8, MODEL.md's): explicit steps are stability-bound while the foot
-  // intrudes, so it runs on a coarser grid and fewer tolerances.
-  const std::vector<double> rtols_stiff = cfg.quick ? std::vector<double>{1e-6, 3e-10, 1e-11}
-                                                    : std::vector<double>{1e-6, 1e-7, 1e-8, 1e-9, 3e-10, 1e-10, 1e-11};
+  // The stiff bed (k_g = 1e8, MODEL.md's) runs on a 7 x 5 grid. Below rtol 1e-7 the production
+  // scheme chatters at the held/intruding switch there (liftoff::simulate ends those cases at
+  // max_steps, the loop at max_events), so those rows run once; so does Dormand-Prince
+  // everywhere, explicit and stability-bound while the foot intrudes (hundreds of ms per case),
+  // only from rtol 1e-8 down.
+  const std::vector<double> rtols_dp_stiff = cfg.quick ? std::vector<double>{3e-10, 1e-11}
+                                                       : std::vector<double>{1e-8, 1e-9, 3e-10, 1e-10, 1e-11};
   const Ground grounds[] = {{Sub::rigid, 0.0, "rigid"},
                             {Sub::compliant, 0.0, "compliant"},
                             {Sub::granular, 2000.0, "granular"},
                             {Sub::granular, 1e8, "granular-stiff"}};
   const std::vector<Case> cases = cfg.quick ? grid(16, 12) : grid(4, 4);
-  const std::vector<Case> cases_stiff = cfg.quick ? grid(32, 20) : grid(8, 8);
-  std::printf("cases: %zu (f in [2, 30] Hz x phi in [0, 2 pi)), the stiff bed %zu, best of %d, atol = rtol * %.3g m\n",
+  const std::vector<Case> cases_stiff = cfg.quick ? grid(32, 20) : grid(16, 12);
+  std::printf("cases: %zu (f in [2, 30] Hz x phi in [0, 2 pi)), the stiff bed %zu, best of %d (the stiff bed's rows noted there: 1), atol = rtol * %.3g m\n",
               cases.size(), cases_stiff.size(), cfg.repeat, atol_for(1.0));
   std::printf("error: |h - h_ref| / max(h_ref, 0.1 mm); h_ref: liftoff::simulate, CVODE, rtol 1e-13\n");
   std::printf("time: this thread's CPU time, each case's best of the repeats, mean over the cases\n");
@@ -770,16 +787,18 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> summary;
   for (const Ground& gr : grounds) {
+    if (!cfg.only.empty() && cfg.only != gr.name) continue;
     const bool stiff_bed = gr.kind == Sub::granular && gr.k_g > 1e6;
     const std::vector<Case>& cs = stiff_bed ? cases_stiff : cases;
     std::printf("\n## %s\n\n", gr.name);
     if (gr.kind == Sub::granular) std::printf("k_g = %g N/m, b_g = 200 kg/m, %zu cases\n", gr.k_g, cs.size());
+    if (stiff_bed) std::printf("rows at rtol >= 3e-7 and all of erk-dp-7-4-5's ran once (best of 1)\n");
     // The first scheme is production's: CVODE Adams on rigid ground and the platform, Adams while
     // the foot is held or in the air and BDF while it intrudes on the bed.
     std::vector<Scheme> schemes;
     if (gr.kind != Sub::granular) schemes = {adams, erk4, dp, verner, fehlberg};
     else if (!stiff_bed) schemes = {adams_bdf, adams, erk4, dp, dp_bdf, verner, fehlberg};
-    else schemes = {adams_bdf, dp, dp_bdf};
+    else schemes = {adams_bdf, dp_bdf, dp};
     const Scheme& base_scheme = schemes[0];
 
     double us_prod = 0.0;
@@ -847,8 +866,9 @@ int main(int argc, char** argv) {
     std::printf("|---|---|---|---|---|---|---|---|---|\n");
     std::vector<Row> rows;
     for (const Scheme& sc : schemes)
-      for (double rt : stiff_bed ? rtols_stiff : rtols) {
-        const Row r = measure(ctx, gr, sc, rt, cs, ref, cfg.repeat);
+      for (double rt : stiff_bed && sc.soft == Soft::erk && !sc.bdf_stiff ? rtols_dp_stiff : rtols) {
+        const bool once = stiff_bed && (rt > 2e-7 || (sc.soft == Soft::erk && !sc.bdf_stiff));
+        const Row r = measure(ctx, gr, sc, rt, cs, ref, once ? 1 : cfg.repeat);
         rows.push_back(r);
         std::printf("| %s | %.0e | %.2e | %.2e | %.1f | %.0f | %.0f | %.0f | %d |\n", r.scheme.c_str(), r.rtol, r.med, r.max,
                     r.us, r.steps, r.stiff_steps, r.rhs, r.failed);
