@@ -755,9 +755,9 @@ int main(int argc, char** argv) {
   const std::vector<double> rtols = cfg.quick ? std::vector<double>{1e-6, 1e-8, 3e-10, 1e-10, 1e-11}
                                               : std::vector<double>{1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9,
                                                                     3e-10, 1e-10, 3e-11, 1e-11};
-  // The stiff bed (k_g = 1e8, MODEL.md's) runs on a 7 x 5 grid. Below rtol 1e-7 the production
-  // scheme chatters at the held/intruding switch there (liftoff::simulate ends those cases at
-  // max_steps, the loop at max_events), so those rows run once; so does Dormand-Prince
+  // The stiff bed (k_g = 1e8, MODEL.md's) runs on a 7 x 5 grid. At rtol 3e-7 and looser the
+  // production scheme chatters at the held/intruding switch there (liftoff::simulate ends those
+  // cases at max_steps, the loop at max_events), so those rows run once; so does Dormand-Prince
   // everywhere, explicit and stability-bound while the foot intrudes (hundreds of ms per case),
   // only from rtol 1e-8 down.
   const std::vector<double> rtols_dp_stiff = cfg.quick ? std::vector<double>{3e-10, 1e-11}
