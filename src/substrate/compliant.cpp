@@ -2,7 +2,8 @@
 // from its own unloaded equilibrium. States: x, v, y_s, y_s', W.
 //   contact:  m_s y_s'' = -k_s y_s - c_s y_s' - F_s,  F_s = -k (x - y_s) - c (x' - y_s')
 //   air:      m_s y_s'' = -k_s y_s - c_s y_s'
-//   switch:   gap = x - y_s; lift-off where it crosses 0 upward, touchdown downward
+//   switch:   gap = x - y_s; lift-off where it crosses 0 upward, touchdown downward (and the
+//             gap's rate x' - y_s' for a contact shorter than a step: substrate_solver.cpp)
 //   touchdown: m v + m_s u conserved, the closing speed v - u scaled by e
 //   extremes:  y_s' = 0 (either way), a root that only reads y_s
 
@@ -54,6 +55,7 @@ class Compliant final : public GroundDynamics {
     peak_ = 0.0;
   }
   double gap(const double* y) const override { return y[kX] - y[kSub]; }
+  double gap_rate(const Model&, const double* y, bool) const override { return y[kV] - y[kSub + 1]; }
   void in_air(const Model&, double tau, const double* y0, double* now) const override {
     // The free damped oscillator m_s y'' + c_s y' + k_s y = 0 from (y0, u0): with sigma = c_s /
     // (2 m_s) and d = k_s / m_s - sigma^2, y = E C y0 + E S (u0 + sigma y0) and u = E C (u0 +

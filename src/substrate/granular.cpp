@@ -58,6 +58,9 @@ class Granular final : public GroundDynamics {
     deepest_ = z0;
   }
   double gap(const double* y) const override { return y[kX] + y[kSub]; }
+  double gap_rate(const Model& M, const double* y, bool contact) const override {
+    return y[kV] + (contact && intruding_ ? speed(M, y) : 0.0);
+  }
   void lift_off(double* y) override { deepest_ = std::max(deepest_, y[kSub]); }
   void touch_down(const Model& M, double* y) override { y[kV] *= M.e; }
   void enter_contact(const Model& M, const double* y, double xa2) override { intruding_ = yields(M, y, xa2); }

@@ -39,6 +39,8 @@ class GroundDynamics {
   virtual void start(const Model& M, State rest, double* y) = 0;
   /// The contact's gap: < 0 in contact, lift-off where it crosses 0 upward, touchdown downward.
   virtual double gap(const double* y) const = 0;
+  /// The gap's rate at the physical state y (a local extreme of the gap is a zero of it).
+  virtual double gap_rate(const Model& M, const double* y, bool contact) const = 0;
   /// The contact opens at the current state (nothing to change by default).
   virtual void lift_off(double* /*y*/) {}
   /// The contact closes: applies the touchdown rule to the velocities in y.

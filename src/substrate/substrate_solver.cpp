@@ -159,6 +159,7 @@ int SubstrateSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self
   g[kVelocity] = p.ground ? kInactive : st.v;
   g[kPower] = p.running ? M.p_def_rate(st.x, st.v, p, s.angle_) : kInactive;
   g[kEnergy] = p.ground && !p.running ? dyn.lift_margin(M, yv) : kInactive;
+  g[kGapRate] = dyn.gap_rate(M, yv, p.ground);
   dyn.roots(M, yv, p.ground, g + kOwnRoots);
   for (int i = 0; i < s.it_->roots; ++i) {
     if (!std::isfinite(g[i])) return -1;
@@ -177,6 +178,21 @@ void SubstrateSolver::on_error(int, const char*, const char* function, char* msg
     static_cast<SubstrateSolver*>(self)->error_ = std::string(function) + ": " + msg;
   } catch (...) {
   }
+}
+
+double SubstrateSolver::locate_crossing(double t_root) {
+  double tn = 0.0, h = 0.0;
+  CVodeGetCurrentTime(it_->mem, &tn);
+  CVodeGetLastStep(it_->mem, &h);
+  double lo = std::max(tn - h, segment_start_), hi = t_root;
+  const double sign = phase_.ground ? 1.0 : -1.0;  // sign * gap is < 0 at lo and > 0 at hi
+  const GroundDynamics& dyn = *it_->dynamics;
+  for (int i = 0; i < 200 && hi - lo > 2.0 * 1e-16 * std::fabs(hi); ++i) {
+    const double mid = 0.5 * (lo + hi);
+    sundials::check(CVodeGetDky(it_->mem, mid, 0, it_->dky.get()), "CVodeGetDky");
+    (sign * dyn.gap(physical(mid, N_VGetArrayPointer(it_->dky.get()))) > 0.0 ? hi : lo) = mid;
+  }
+  return hi;
 }
 
 State SubstrateSolver::interpolate(double t) {
@@ -223,11 +239,16 @@ void SubstrateSolver::restart(double t) {
   int dir[kOwnRoots + kMaxExtraRoots];
   dir[kContact] = phase_.ground ? +1 : -1;
   dir[kVelocity] = -1;
+  // The gap's local maxima on the ground, its minima in the air: one on the wrong side of 0 is a
+  // contact that began and ended inside the last step (a grazing touch of a rising platform),
+  // which no sign change of the gap at the step's ends showed.
+  dir[kGapRate] = phase_.ground ? -1 : +1;
   dir[kPower] = -1;
   dir[kEnergy] = -1;
   it_->dynamics->directions(phase_.ground, dir + kOwnRoots);
   sundials::check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
   sundials::check(CVodeSetStopTime(mem, phase_.running ? piece_end() : t_limit_), "CVodeSetStopTime");
+  segment_start_ = t;
 }
 
 void SubstrateSolver::run(const Model& model, JumpResult& out) {
@@ -297,11 +318,22 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       finish(stop.status, t, stop.message);
       break;
     }
+    int info[kOwnRoots + kMaxExtraRoots] = {};
+    if (flag == CV_ROOT_RETURN) {
+      CVodeGetRootInfo(it_->mem, info);
+      // A gap extreme past 0 (a contact inside the last step): this phase ends at its crossing,
+      // where the integration restarts; the roots found later in the step are found again.
+      const double gap = dyn.gap(physical(t, y));
+      if (info[kContact] == 0 && info[kEnergy] == 0 && info[kGapRate] != 0 && (phase_.ground ? gap > 0.0 : gap < 0.0)) {
+        t = locate_crossing(t);
+        sundials::check(CVodeGetDky(it_->mem, t, 0, it_->y.get()), "CVodeGetDky");
+        for (int i = 0; i < it_->roots; ++i) info[i] = 0;
+        info[kContact] = 1;
+      }
+    }
     account(t);
     dyn.observe(physical(t, y));
     if (flag == CV_ROOT_RETURN) {
-      int info[kOwnRoots + kMaxExtraRoots] = {};
-      CVodeGetRootInfo(it_->mem, info);
       const State s = place(t, y);
       bool restart_needed = false;
       if (info[kPower] != 0) rec.power_max(t, s, phase_);

@@ -32,7 +32,7 @@ class SubstrateSolver {
  private:
   // The solver's own root slots; a substrate's extra ones follow. A slot that does not apply to
   // the phase returns a constant.
-  enum Root { kContact = 0, kVelocity = 1, kPower = 2, kEnergy = 3, kOwnRoots = 4 };
+  enum Root { kContact = 0, kVelocity = 1, kPower = 2, kEnergy = 3, kGapRate = 4, kOwnRoots = 5 };
   // One substrate kind's integrator and dynamics.
   struct Integrator {
     std::unique_ptr<GroundDynamics> dynamics;
@@ -65,6 +65,10 @@ class SubstrateSolver {
   // meter); returns the robot's physical state.
   State place(double t, const double* y);
   State interpolate(double t);
+  // A contact that opened and closed (or closed and opened) inside the last step, which its
+  // gap-rate root at t flagged: the gap's crossing between the step's start and t, by bisection
+  // on the step's interpolant.
+  double locate_crossing(double t);
   void restart(double t);
   double piece_end() const { return model_->wave ? model_->wave->piece_start(stops_[stop_].piece) : model_->T; }
   void harvest_stats(SolverStats& stats);
@@ -77,6 +81,7 @@ class SubstrateSolver {
   Phase phase_;
   double t_limit_ = 0.0;
   double t_air_ = 0.0;                 // the last lift-off's time
+  double segment_start_ = 0.0;         // the last restart's time
   std::array<double, 8> phys_{};       // physical()'s result in the air
   int piece_ = 0;
   std::vector<Waveform::Stop> stops_;

@@ -314,6 +314,33 @@ TEST_CASE("motor_work balances the robot's energy, the damper, the touchdowns an
   CHECK(flights >= 10);
 }
 
+TEST_CASE("a platform's grazing touch inside one step is not stepped over", "[substrate][compliant]") {
+  // The paper grid's case (24, 26) on the study's platform: after the stop the platform, swinging
+  // up, meets the falling robot for less than one step (the air's cap is a quarter of the
+  // platform's period, 22 ms). At rtol 3e-10 no step end had the gap below 0: without the root on
+  // the gap's rate (a minimum below 0) the touchdown was stepped over and the case went on to a
+  // later one, at 5.24 mm instead of 2.21. The case ends at that touchdown (rule 1).
+  const RobotParams rigid;
+  const RobotParams r = on(platform(rigid.mass(), rigid.k, 0.05));
+  const Actuation a = drive(2.0 + 28.0 * 24 / 111.0, 2.0 * M_PI * 26 / 60.0);
+  const JumpResult reference = simulate(r, a, tight());
+  REQUIRE(reference.events.back().kind == EventKind::touchdown);
+  CHECK(reference.events.back().t > a.duration());
+  CHECK(reference.h_max == Approx(2.214e-3).margin(0.001e-3));
+  CHECK(reference.t_end == Approx(0.1274).margin(1e-4));
+  for (const double rtol : {1e-5, 1e-7, 3e-10}) {
+    SolverOptions o;
+    o.method = Method::cvode;
+    o.rtol = rtol;
+    o.atol = rtol * 3.33e-3;
+    const JumpResult res = simulate(r, a, o);
+    INFO("rtol " << rtol);
+    CHECK(res.n_flights == reference.n_flights);
+    CHECK(res.t_end == Approx(reference.t_end).epsilon(1e-4));
+    CHECK(res.h_max == Approx(reference.h_max).epsilon(1e-4));
+  }
+}
+
 TEST_CASE("the foot only sinks, and the trajectory carries the substrate's state", "[substrate][granular]") {
   const RobotParams r = on(GranularBed{});
   SolverOptions o = tight();
