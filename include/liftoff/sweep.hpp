@@ -126,7 +126,9 @@ bool bitwise_equal(const SweepResult& a, const SweepResult& b);
 /// Runs every case of `grid` on `robot` (unless grid.robots is set). Failed cases keep their row
 /// with their status; an exception from a case or from the progress callback stops the sweep
 /// and is rethrown after every worker has stopped. Throws InvalidArgument for a bad grid,
-/// bad options, or a result table larger than the memory limit (then run it in ranges).
+/// bad options, or a result table larger than the memory limit (then run it in ranges). Like
+/// every sweep, batch and min_amplitude, it keeps summaries only: SolverOptions::trajectory is
+/// ignored.
 SweepResult run_sweep(const Grid& grid, const RobotParams& robot = {}, const SolverOptions& solver = {},
                       const SweepOptions& sweep = {});
 

@@ -22,6 +22,9 @@ class WorkerSimulators {
     options_ = solver;
     if (sweep.method) options_.method = *sweep.method;
     options_.validate();
+    // A sweep keeps each case's summary only: a trajectory would be recorded and dropped (up to
+    // 1e8 rows a case), so none is.
+    options_.trajectory = false;
     simulators_.resize(std::max<std::size_t>(1, std::min<std::size_t>(sweep.worker_count(), items)));
   }
   /// Number of workers.

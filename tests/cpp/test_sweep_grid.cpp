@@ -203,3 +203,20 @@ TEST_CASE("results take under 160 bytes per case", "[sweep][memory]") {
   // 1.59 GB, more through sweep_chunks.
   STATIC_REQUIRE(liftoff::SweepResult::bytes_per_case == 159);
 }
+
+TEST_CASE("a sweep records no trajectories: SolverOptions::trajectory changes nothing in it", "[sweep]") {
+  // A sweep keeps summaries only; a trajectory asked for would be recorded and dropped (a fuzzer's
+  // batch at a 1e-8 s interval took 70 s doing so). CVODE's first step after each restart reads
+  // the next sample time when rows are recorded, so the rows equal bit for bit only if none are.
+  Grid grid;
+  grid.frequency = {6.0, 11.0, 19.0};
+  grid.phase = {0.0, 1.6, 4.7};
+  liftoff::SolverOptions plain;
+  plain.method = liftoff::Method::cvode;
+  liftoff::SolverOptions rows = plain;
+  rows.trajectory = true;
+  rows.sample_interval = 1e-8;
+  liftoff::SweepOptions one;
+  one.threads = 1;
+  CHECK(liftoff::bitwise_equal(liftoff::run_sweep(grid, {}, plain, one), liftoff::run_sweep(grid, {}, rows, one)));
+}
