@@ -136,8 +136,9 @@ void SubstrateSolver::to_air_frame(double t, double* y) {
   t_air_ = t;
 }
 
-State SubstrateSolver::place(double t, const double* y) {
-  const double* p = physical(t, y);
+State SubstrateSolver::place(double t, const double* y) { return place_physical(t, physical(t, y)); }
+
+State SubstrateSolver::place_physical(double t, const double* p) {
   double a;
   if (phase_.ground) {
     a = derivatives(t, p, N_VGetArrayPointer(it_->scratch.get()));
@@ -150,8 +151,8 @@ State SubstrateSolver::place(double t, const double* y) {
 
 int SubstrateSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) noexcept {
   auto& s = *static_cast<SubstrateSolver*>(self);
-  const State st = s.place(t, N_VGetArrayPointer(y));
-  const double* yv = s.physical(t, N_VGetArrayPointer(y));
+  const double* yv = s.physical(t, N_VGetArrayPointer(y));  // once: in the air it has closed forms to evaluate
+  const State st = s.place_physical(t, yv);
   const Model& M = *s.model_;
   const Phase p = s.phase_;
   GroundDynamics& dyn = *s.it_->dynamics;

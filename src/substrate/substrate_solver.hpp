@@ -64,6 +64,8 @@ class SubstrateSolver {
   // Moves the model copy's spring base to the integrated state y at t (for the recorder and the
   // meter); returns the robot's physical state.
   State place(double t, const double* y);
+  // The same from the physical state p at t (physical()'s result).
+  State place_physical(double t, const double* p);
   State interpolate(double t);
   // A contact that opened and closed (or closed and opened) inside the last step, which its
   // gap-rate root at t flagged: the gap's crossing between the step's start and t, by bisection
