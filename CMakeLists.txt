@@ -52,6 +52,7 @@ add_library(liftoff_core
   src/simulate/simulate.cpp
   src/substrate/compliant.cpp
   src/substrate/granular.cpp
+  src/substrate/granular_foot.cpp
   src/substrate/registry.cpp
   src/substrate/substrate_solver.cpp
   src/sweep/batch.cpp

@@ -33,18 +33,21 @@ struct CompliantPlatform {
 };
 
 /// A plastic granular bed (Katsuragi & Durian's force law): grains resist a foot moving down with
-/// k_g z + b_g z'^2 and never push back. The foot is massless (m_f = 0, the default).
+/// k_g z + b_g z'^2 and never push back. The foot is massless (m_f = 0, the default), or a body
+/// that carries the grains it sets moving (alpha z, up to m_add_max) and rides on the spring in
+/// the air (m_f > 0).
 struct GranularBed {
   static constexpr const char* name = "granular";  ///< the substrate's name in files and messages
   double k_g = 2000.0;     ///< depth stiffness [N/m], > 0
   double b_g = 200.0;      ///< inertial drag coefficient [kg/m], > 0
-  double m_f = 0.0;        ///< foot mass [kg]; only 0 (a massless foot) is implemented
+  double m_f = 0.0;        ///< foot mass [kg], >= 0 (0: a massless foot)
   double alpha = 2.0;      ///< added grain mass per depth [kg/m], >= 0 (with m_f > 0)
   double m_add_max = 0.05; ///< the most added mass [kg], >= 0 (with m_f > 0)
 
   /// Throws InvalidArgument naming the first bad field ("substrate.k_g = ...").
   void validate() const;
-  /// The foot's depth at rest under a robot of weight m g: z0 = m g / k_g [m].
+  /// The foot's depth at rest under a weight W (the robot's, and the foot's if it has mass):
+  /// z0 = W / k_g [m].
   double rest_depth(double weight) const { return weight / k_g; }
 };
 

@@ -46,6 +46,9 @@ struct Model {
   double base_x = 0.0, base_v = 0.0, base_a = 0.0;  // [m], [m/s], [m/s^2]
   double sub_x = 0.0, sub_v = 0.0;                   // y_s, y_s' (compliant) or z, z' (granular)
   double ground_rate = 0.0;  // the substrate's fastest angular rate on the ground [1/s] (0: rigid)
+  // A body hangs on the spring in the air too (a granular bed's massive foot): the spring's force
+  // then acts on the robot in every phase, against its base (the foot).
+  bool spring_in_air = false;
 
   /// A case driven by a waveform: the sine's own fields, or `wave` for another family (which
   /// must outlive the model).
@@ -98,9 +101,11 @@ struct Model {
   /// x_a'(T-), the velocity the actuator jumps from at the stop [m/s].
   double xa_dot_stop() const { return wave ? wave_v_stop : A * w * cos_stop; }
 
+  /// True where the spring acts on the robot: on the ground, and in the air with a foot on it.
+  bool spring_loaded(bool ground) const { return ground || spring_in_air; }
   /// Total external force on the robot: spring and damper on the ground, and gravity [N].
   double f_ext(double x, double v, bool ground) const {
-    return (ground ? -(k * (x - base_x) + c * (v - base_v)) : 0.0) - m * g;
+    return (spring_loaded(ground) ? -(k * (x - base_x) + c * (v - base_v)) : 0.0) - m * g;
   }
   /// The rate of the spring-damper force on the ground over m, given x'' = a [m/s^3]: the jerk's
   /// part from the ground (x''' = -(m_a/m) x_a''' - this).
@@ -160,7 +165,7 @@ struct Model {
   double p_def_rate_of(double x, double v, Phase p, const Derivatives& d) const {
     const double xa1 = p.running ? d.v : 0.0, xa2 = p.running ? d.a : 0.0, xa3 = p.running ? d.j : 0.0;
     const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
-    const double j = -ma_m * xa3 - (p.ground ? ground_jerk(v, a) : 0.0);
+    const double j = -ma_m * xa3 - (spring_loaded(p.ground) ? ground_jerk(v, a) : 0.0);
     const double vA = v + xa1, aA = a + xa2, jA = j + xa3;
     return m_p * (j * v + a * a) + m_a * (jA * vA + aA * aA);
   }
@@ -175,7 +180,7 @@ struct Model {
     const double s = p.running ? sin_th : 0.0, co = p.running ? cos_th : 0.0;
     const double xa1 = A * w * co, xa2 = -A * w * w * s, xa3 = -A * w * w * w * co;
     const double a = -ma_m * xa2 + f_ext(x, v, p.ground) / m;
-    const double j = -ma_m * xa3 - (p.ground ? ground_jerk(v, a) : 0.0);
+    const double j = -ma_m * xa3 - (spring_loaded(p.ground) ? ground_jerk(v, a) : 0.0);
     const double vA = v + xa1, aA = a + xa2, jA = j + xa3;
     return m_p * (j * v + a * a) + m_a * (jA * vA + aA * aA);
   }
@@ -220,7 +225,8 @@ struct Model {
  private:
   explicit Model(const RobotParams& robot)
       : m(robot.mass()), m_a(robot.m_a), m_p(robot.m_p), k(robot.k), c(robot.damping()), g(robot.g), e(robot.e),
-        ma_m(m_a / m), c_m(c / m), k_m(k / m), substrate(robot.substrate.rigid() ? nullptr : &robot.substrate) {}
+        ma_m(m_a / m), c_m(c / m), k_m(k / m), substrate(robot.substrate.rigid() ? nullptr : &robot.substrate),
+        spring_in_air(robot.substrate.granular() && robot.substrate.granular()->m_f > 0.0) {}
   void set_sine(const Actuation& act) {
     A = act.amplitude;
     w = act.omega();

@@ -30,9 +30,6 @@ void GranularBed::validate() const {
   require_positive("substrate.k_g", k_g);
   require_positive("substrate.b_g", b_g);
   require_nonnegative("substrate.m_f", m_f);
-  // The added-mass refinement needs the foot as a body of its own (two more states and its own
-  // flight on the spring); only the massless foot is built.
-  if (m_f != 0.0) fail_parameter("substrate.m_f", m_f, "a foot with mass is not implemented yet: only m_f = 0");
   require_nonnegative("substrate.alpha", alpha);
   require_nonnegative("substrate.m_add_max", m_add_max);
 }

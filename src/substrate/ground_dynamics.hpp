@@ -23,6 +23,10 @@ class GroundDynamics {
   virtual int size() const = 0;
   /// Root functions of its own, switches inside the contact (the solver's come first).
   virtual int extra_roots() const { return 0; }
+  /// True when the robot flies free off the substrate: ballistic, while the substrate's state
+  /// moves on its own (in_air()). False where a body hangs on the robot's spring in the air (a
+  /// granular bed's massive foot): then the air is integrated as the contact is, with rhs().
+  virtual bool free_flight() const { return true; }
   /// True when some phase is stiff (then the solver also keeps a BDF integrator).
   virtual bool stiff() const { return false; }
   /// True when the current phase is stiff (CVODE's BDF with Newton iterations), else Adams.
@@ -49,8 +53,8 @@ class GroundDynamics {
   /// with the actuator's x_a'' there (0 once stopped) for a state on a switch's boundary.
   virtual void enter_contact(const Model& M, const double* y, double xa2) { (void)M, (void)y, (void)xa2; }
 
-  /// The derivatives of every state but the robot's v, in contact or not, and (in contact) the
-  /// spring-damper's force on the robot F_s [N] (0 in the air). `work` is whether the work
+  /// The derivatives of every state but the robot's v, in contact or not, and the spring-damper's
+  /// force on the robot F_s [N] (0 in a free flight). `work` is whether the work
   /// integral accumulates (while the actuator runs).
   virtual double rhs(const Model& M, const double* y, bool contact, bool work, double* ydot) const = 0;
   /// The substrate's own states a time tau after a lift-off, from their values then (the robot
@@ -85,7 +89,12 @@ class GroundDynamics {
   virtual void write(JumpResult& out) const = 0;
 };
 
-/// The dynamics of a substrate kind (null for rigid ground, which the solvers handle themselves).
+/// The dynamics of a substrate (null for rigid ground, which the solvers handle themselves).
 std::unique_ptr<GroundDynamics> make_ground_dynamics(const Substrate& substrate);
+/// Which of the registered dynamics a substrate runs on (a granular bed's massless and massive
+/// feet are two, with different states), an index below kDynamicsKinds; 0 for rigid ground.
+int dynamics_index(const Substrate& substrate);
+/// The number of registered dynamics, rigid ground's slot included.
+inline constexpr int kDynamicsKinds = 4;
 
 }  // namespace liftoff::detail

@@ -28,7 +28,7 @@ SubstrateSolver::~SubstrateSolver() = default;
 
 SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& substrate) {
   using namespace sundials;
-  Integrator& it = integrators_[substrate.parameters().index()];
+  Integrator& it = integrators_[std::size_t(dynamics_index(substrate))];
   if (it.adams) return it;
   it.dynamics = make_ground_dynamics(substrate);
   it.n = it.dynamics->size();
@@ -89,7 +89,7 @@ int SubstrateSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) n
   s.root_calls_ = 0;
   sunrealtype* dv = N_VGetArrayPointer(ydot);
   const sunrealtype* yv = N_VGetArrayPointer(y);
-  if (s.phase_.ground) {
+  if (s.phase_.ground || !s.free_flight_) {
     s.derivatives(t, yv, dv);
   } else {
     // In the air the integrated state is the robot's centre of mass, ballistic, and the
@@ -117,7 +117,7 @@ void SubstrateSolver::actuator(double t, double& xa, double& ua) {
 }
 
 const double* SubstrateSolver::physical(double t, const double* y) {
-  if (phase_.ground) return y;
+  if (phase_.ground || !free_flight_) return y;
   double xa, ua;
   actuator(t, xa, ua);
   const int n = it_->n;
@@ -140,7 +140,7 @@ State SubstrateSolver::place(double t, const double* y) { return place_physical(
 
 State SubstrateSolver::place_physical(double t, const double* p) {
   double a;
-  if (phase_.ground) {
+  if (phase_.ground || !free_flight_) {
     a = derivatives(t, p, N_VGetArrayPointer(it_->scratch.get()));
   } else {
     a = -model_->ma_m * actuator_accel(t) - model_->g;
@@ -258,6 +258,7 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
   model_.emplace(model);
   Model& M = *model_;
   M.ground_rate = dyn.ground_rate(M);
+  free_flight_ = dyn.free_flight();
   error_.clear();
   root_search_cut_ = false;
   angle_ = ForcingAngle{};
@@ -276,7 +277,11 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
   y[kV] -= M.ma_m * M.xa_dot_start();  // the start impulse
   const double g0 = dyn.gap(y);
   phase_ = Phase{g0 < 0.0 || (g0 == 0.0 && y[kV] <= 0.0), true};
-  if (phase_.ground) dyn.enter_contact(M, y, actuator_accel(0.0));
+  if (phase_.ground) {
+    dyn.enter_contact(M, y, actuator_accel(0.0));
+  } else {
+    dyn.lift_off(y);
+  }
   const State after = place(0.0, y);
   rec.start(before, after, phase_);
   dyn.observe(y);
@@ -301,7 +306,7 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
   const auto last_piece = [&] { return M.wave ? stops_[stop_].piece - 1 : 0; };
   const auto account = [&](double te) {
     if (phase_.running && te > t_done)
-      rec.motor_span(t_done, te, phase_.ground, piece_, last_piece(), [&](double ts) { return interpolate(ts); });
+      rec.motor_span(t_done, te, M.spring_loaded(phase_.ground), piece_, last_piece(), [&](double ts) { return interpolate(ts); });
     for (double ts = rec.next_sample_time(); rec.sampling() && ts < te; ts = rec.next_sample_time())
       rec.sample(ts, interpolate(ts), phase_);
     t_done = te;
@@ -351,10 +356,10 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
           dyn.lift_off(y);
           rec.liftoff(t, s);
           phase_.ground = false;
-          to_air_frame(t, y);
+          if (free_flight_) to_air_frame(t, y);
         } else {
           const double* p = physical(t, y);
-          std::copy(p, p + it_->n, y);  // back to the physical state
+          if (p != y) std::copy(p, p + it_->n, y);  // back to the physical state
           dyn.touch_down(M, y);
           phase_.ground = true;
           dyn.enter_contact(M, y, actuator_accel(t));
@@ -383,7 +388,8 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       // A stop of the waveform: the next piece, after the impulse of the jump of x_a'.
       const Waveform::Stop& next = stops_[stop_++];
       piece_ = next.piece;
-      if (phase_.ground) y[kV] -= M.ma_m * next.velocity_jump;  // in the air the centre of mass keeps its velocity
+      // In a free flight the centre of mass keeps its velocity.
+      if (phase_.ground || !free_flight_) y[kV] -= M.ma_m * next.velocity_jump;
       if (M.wave) angle_.piece = angle_.last = piece_, angle_.reset();  // the new piece's right limits
       const State after_jump = place(t, y);
       if (next.velocity_jump != 0.0) rec.impulse(t, s, after_jump, phase_, piece_);
@@ -393,7 +399,8 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       CVodeSetInitStep(it_->mem, h_last);
     } else if (phase_.running) {
       work_at_stop = y[it_->n - 1];
-      if (phase_.ground) y[kV] += M.ma_m * M.xa_dot_stop();  // in the air the centre of mass keeps its velocity
+      // In a free flight the centre of mass keeps its velocity.
+      if (phase_.ground || !free_flight_) y[kV] += M.ma_m * M.xa_dot_stop();
       phase_.running = false;
       const State stopped = place(t, y);
       rec.actuator_stop(s, stopped, phase_.ground);

@@ -56,8 +56,9 @@ class SubstrateSolver {
   double derivatives(double t, const double* y, double* ydot);
   // x_a and x_a' at t (held once stopped); leaves the forcing angle at t.
   void actuator(double t, double& xa, double& ua);
-  // The physical state at t from the integrated one: the same on the ground; in the air the
-  // robot's from its centre of mass, the substrate's from its state at lift-off by in_air().
+  // The physical state at t from the integrated one: the same on the ground and in a flight that
+  // is not free; in a free flight the robot's from its centre of mass, the substrate's from its
+  // state at lift-off by in_air().
   const double* physical(double t, const double* y);
   // At a lift-off: the integrated state becomes the centre of mass's (the substrate's stays).
   void to_air_frame(double t, double* y);
@@ -77,10 +78,11 @@ class SubstrateSolver {
 
   SolverOptions options_;
   sundials::Context ctx_;
-  std::array<Integrator, 3> integrators_;  // by Substrate::Kind index (rigid's stays empty)
+  std::array<Integrator, kDynamicsKinds> integrators_;  // by dynamics_index (rigid's stays empty)
   Integrator* it_ = nullptr;               // the case's
   std::optional<Model> model_;             // a copy of the case's model, whose spring base moves along it
   Phase phase_;
+  bool free_flight_ = true;  // the case's dynamics flies the robot free (GroundDynamics::free_flight)
   double t_limit_ = 0.0;
   double t_air_ = 0.0;                 // the last lift-off's time
   double segment_start_ = 0.0;         // the last restart's time

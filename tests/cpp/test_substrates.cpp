@@ -131,9 +131,12 @@ Base base_of(const RobotParams& r, double sx, double sv) {
 
 // motor_work's independent counterpart on a substrate: the robot's energy change from 0- to T+,
 // its touchdown losses from the events, the damper's c (v - b')^2 by the trapezoid rule over the
-// rows in contact, and the substrate's work (the spring's -F_s b' integrated by CVODE).
+// rows in contact, and the substrate's work (the spring's -F_s b' integrated by CVODE). A foot
+// with mass hangs on the spring in the air too: there the spring and the damper act throughout.
 double energy_balance(const RobotParams& r, const Actuation& a, const JumpResult& res) {
   const double T = a.duration(), c = r.damping();
+  const double m_f = r.substrate.granular() ? r.substrate.granular()->m_f : 0.0;
+  const bool carried = m_f > 0.0;
   const Trajectory& tr = res.trajectory;
   const Waveform w(a);
   double sum = res.substrate_work;
@@ -141,7 +144,7 @@ double energy_balance(const RobotParams& r, const Actuation& a, const JumpResult
     if (ev.kind == EventKind::start) {
       // At rest the base carries the weight: the platform at -m g / k_s, the foot at m g / k_g deep.
       const double b0 = r.substrate.compliant() ? -r.mass() * r.g / r.substrate.compliant()->k_s
-                                                : -r.substrate.granular()->rest_depth(r.mass() * r.g);
+                                                : -r.substrate.granular()->rest_depth((r.mass() + m_f) * r.g);
       sum -= robot_energy(r, ev.before, b0, true, w.position(0.0), 0.0);
     }
     if (ev.kind == EventKind::touchdown && ev.t < T) {
@@ -154,10 +157,10 @@ double energy_balance(const RobotParams& r, const Actuation& a, const JumpResult
   const Event& stop = *std::find_if(res.events.begin(), res.events.end(),
                                     [](const Event& e) { return e.kind == EventKind::actuator_stop; });
   const Base bT = base_of(r, tr.substrate_x[last_at_T], tr.substrate_v[last_at_T]);
-  sum += robot_energy(r, stop.after, bT.x, stop.after.x < bT.x || (stop.after.x == bT.x && tr.on_ground[last_at_T]),
-                      w.position(T), 0.0);
+  sum += robot_energy(r, stop.after, bT.x,
+                      carried || stop.after.x < bT.x || (stop.after.x == bT.x && tr.on_ground[last_at_T]), w.position(T), 0.0);
   for (std::size_t i = 0; i + 1 < tr.size() && tr.t[i + 1] <= T; ++i) {
-    if (!(tr.on_ground[i] && tr.on_ground[i + 1])) continue;
+    if (!carried && !(tr.on_ground[i] && tr.on_ground[i + 1])) continue;
     const double d0 = tr.v[i] - base_of(r, tr.substrate_x[i], tr.substrate_v[i]).v;
     const double d1 = tr.v[i + 1] - base_of(r, tr.substrate_x[i + 1], tr.substrate_v[i + 1]).v;
     sum += 0.5 * c * (d0 * d0 + d1 * d1) * (tr.t[i + 1] - tr.t[i]);
@@ -289,11 +292,22 @@ TEST_CASE("motor_work balances the robot's energy, the damper, the touchdowns an
   RobotParams damped, undamped;
   undamped.zeta = 0.0;
   const double f0 = damped.natural_frequency(), m = damped.mass();
-  int checked = 0, flights = 0;
+  int checked = 0, flights = 0, feet = 0;
   for (int n = 0; n < 40; ++n) {
     const RobotParams& robot = n % 2 ? undamped : damped;
-    const Substrate s = n % 4 < 2 ? Substrate(platform(m * (0.3 + 2.0 * u(rng)), damped.k * (0.3 + 3.0 * u(rng)), 0.1 * u(rng)))
-                                  : Substrate(bed(500.0 + 20000.0 * u(rng), 20.0 + 400.0 * u(rng)));
+    // Platforms, massless feet, and feet with mass (every fourth from the 20th on).
+    Substrate s;
+    if (n % 4 < 2) {
+      s = platform(m * (0.3 + 2.0 * u(rng)), damped.k * (0.3 + 3.0 * u(rng)), 0.1 * u(rng));
+    } else {
+      GranularBed b = bed(500.0 + 20000.0 * u(rng), 20.0 + 400.0 * u(rng));
+      if (n >= 20 && n % 4 == 3) {
+        b.m_f = 0.005 + 0.1 * u(rng);
+        b.alpha = 5.0 * u(rng);
+        b.m_add_max = 0.05 * u(rng);
+      }
+      s = b;
+    }
     const RobotParams r = on(s, robot);
     const Actuation a = drive(f0 * (0.5 + 2.0 * u(rng)), 2.0 * M_PI * u(rng), 0.001 + 0.005 * u(rng), 0.5 * (1 + int(4 * u(rng))));
     SolverOptions o = tight();
@@ -309,8 +323,10 @@ TEST_CASE("motor_work balances the robot's energy, the damper, the touchdowns an
     CHECK(res.motor_work == Approx(energy_balance(r, a, res)).margin(tol));
     ++checked;
     flights += res.n_flights > 0;
+    feet += s.granular() && s.granular()->m_f > 0.0;
   }
   CHECK(checked >= 36);
+  CHECK(feet >= 4);
   CHECK(flights >= 10);
 }
 
@@ -427,7 +443,7 @@ TEST_CASE("substrates: every parameter is refused by name and value", "[substrat
       {"substrate.c_s", compliant([](CompliantPlatform& p, double v) { p.zeta_s.reset(); p.c_s = v; }), {nan, inf, -1.0}},
       {"substrate.k_g", granular([](GranularBed& b, double v) { b.k_g = v; }), {nan, inf, 0.0, -2000.0}},
       {"substrate.b_g", granular([](GranularBed& b, double v) { b.b_g = v; }), {nan, inf, 0.0, -1.0}},
-      {"substrate.m_f", granular([](GranularBed& b, double v) { b.m_f = v; }), {nan, inf, -0.1, 0.01}},
+      {"substrate.m_f", granular([](GranularBed& b, double v) { b.m_f = v; }), {nan, inf, -0.1}},
       {"substrate.alpha", granular([](GranularBed& b, double v) { b.alpha = v; }), {nan, inf, -2.0}},
       {"substrate.m_add_max", granular([](GranularBed& b, double v) { b.m_add_max = v; }), {nan, -inf, -0.05}},
   };
