@@ -270,7 +270,7 @@ void simulate_waveform(FuzzedDataProvider& in, const RobotParams& robot, SolverO
 }
 
 // A compliant platform or a granular bed of any values (bad ones refused by name: masses and
-// stiffnesses <= 0, both or neither platform damping, m_f != 0, negative alpha), run on CVODE and
+// stiffnesses <= 0, both or neither platform damping, negative m_f or alpha), run on CVODE and
 // auto (which must pick CVODE), refused by exact, and in a batch with rigid ground.
 void simulate_on_substrate(FuzzedDataProvider& in, RobotParams robot, SolverOptions o) {
   if (in.ConsumeBool()) {
@@ -288,7 +288,7 @@ void simulate_on_substrate(FuzzedDataProvider& in, RobotParams robot, SolverOpti
     GranularBed b;
     b.k_g = next_double(in, 2000.0);
     b.b_g = next_double(in, 200.0);
-    if (in.ConsumeBool()) b.m_f = next_double(in, 0.0);
+    if (in.ConsumeBool()) b.m_f = next_double(in, 0.02);  // a foot with mass, or a bad one
     b.alpha = next_double(in, 2.0);
     b.m_add_max = next_double(in, 0.05);
     robot.substrate = b;

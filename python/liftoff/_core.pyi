@@ -57,8 +57,9 @@ class Substrate:
         e: Optional[float] = None,
     ) -> Substrate:
         """A plastic granular bed resisting a foot that moves down with k_g z + b_g z'^2 [N]:
-        `k_g` [N/m], `b_g` [kg/m]; `m_f` the foot mass [kg] (only 0, a massless foot, is
-        implemented), `alpha` [kg/m] and `m_add_max` [kg] the added mass of grains it would carry."""
+        `k_g` [N/m], `b_g` [kg/m]; `m_f` the foot mass [kg] (0: a massless foot; above 0 a body
+        riding on the spring in the air), `alpha` [kg/m] and `m_add_max` [kg] the added mass of
+        grains it carries while it sinks (with m_f > 0)."""
     @property
     def kind(self) -> str:
         """'rigid', 'compliant' or 'granular'."""

@@ -91,7 +91,7 @@ def test_equality_compares_kind_parameters_and_e():
     (lambda: Substrate.compliant(1.0, 100.0, zeta_s=-0.1), r"substrate\.zeta_s = -0\.1"),
     (lambda: Substrate.granular(k_g=-5.0), r"substrate\.k_g = -5: must be positive"),
     (lambda: Substrate.granular(b_g=math.nan), r"substrate\.b_g = nan"),
-    (lambda: Substrate.granular(m_f=0.1), r"substrate\.m_f = 0\.1.*only m_f = 0"),
+    (lambda: Substrate.granular(m_f=-0.1), r"substrate\.m_f = -0\.1"),
     (lambda: Substrate.granular(alpha=-1.0), r"substrate\.alpha = -1"),
     (lambda: Substrate.rigid(e=1.5), r"e = 1\.5: must be in \[0, 1\]"),
     (lambda: Robot(e=0.5, substrate=Substrate.rigid(e=0.6)), r"e = 0\.5 and substrate e = 0\.6"),
@@ -279,6 +279,22 @@ def test_store_round_trip_and_resume_check(tmp_path):
     assert write_sweep(path, **GRID, substrate=SUBSTRATES, resume=True).skipped == 3
 
 
+def test_a_foot_with_mass_hangs_on_the_spring_in_the_air():
+    # docs/substrates.md's row: a 50 g foot carrying its grains (C++'s test_granular_foot.cpp checks
+    # the dynamics against an independent integrator); the trajectory's z moves in the air.
+    foot = Substrate.granular(m_f=0.05)
+    assert foot.m_f == 0.05 and foot.parameters["m_f"] == 0.05
+    r = liftoff.simulate(*STUTTER, substrate=foot, trajectory=True, sample_interval=1e-4)
+    assert r.h_max == pytest.approx(1.317e-3, abs=0.001e-3) and r.n_flights == 2
+    assert r.h_max != liftoff.simulate(*STUTTER, substrate=BED).h_max
+    df = r.trajectory.to_pandas()
+    air = df[df.on_ground == 0]
+    assert air.z.max() - air.z.min() > 1e-4  # the foot swings below the robot
+    assert r.z_max == pytest.approx(df.z.max(), rel=1e-12)
+    grid = liftoff.sweep([0.72 * F0], [0.5 * math.pi], substrate=[BED, foot])
+    assert list(grid.h_max) == [liftoff.simulate(*STUTTER, substrate=s).h_max for s in (BED, foot)]
+
+
 # --- the command line -------------------------------------------------------------------------------
 
 
@@ -290,6 +306,7 @@ def test_store_round_trip_and_resume_check(tmp_path):
     ("granular", Substrate.granular()),
     ("granular:k_g=1500", Substrate.granular(k_g=1500.0)),
     ("granular:k_g=1500,b_g=100,e=0.2", Substrate.granular(k_g=1500.0, b_g=100.0, e=0.2)),
+    ("granular:m_f=0.05,alpha=1,m_add_max=0.02", Substrate.granular(m_f=0.05, alpha=1.0, m_add_max=0.02)),
 ])
 def test_cli_parses_substrates(text, expected):
     assert cli.substrate_spec(text) == expected
