@@ -25,7 +25,9 @@ if(LIFTOFF_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS cvode nvecserial)
+# CVODE everywhere, and ARKODE's explicit Runge-Kutta on a substrate's non-stiff phases (never
+# CVODES: it must not be linked with CVODE).
+find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS arkode cvode nvecserial)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
@@ -67,7 +69,7 @@ target_include_directories(liftoff_core
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # SUNDIALS and Eigen are implementation details: nothing public includes them.
 target_link_libraries(liftoff_core
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial Eigen3::Eigen
+  PRIVATE SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial Eigen3::Eigen
   PUBLIC Threads::Threads)
 # -fno-math-errno: nothing here reads errno, and without it sqrt is a library call and sin, cos
 # and exp cannot be shared between expressions (results are unchanged: it only drops errno).

@@ -451,17 +451,24 @@ void bench_substrates(const Config& cfg, std::vector<Run>& runs) {
     const char* name;
     liftoff::Substrate substrate;
     liftoff::Method method;
+    liftoff::NonstiffScheme nonstiff;
   };
-  const Row rows[] = {{"rigid", liftoff::Substrate(), liftoff::Method::cvode},
-                      {"rigid", liftoff::Substrate(), liftoff::Method::exact},
-                      {"compliant", liftoff::Substrate(platform), liftoff::Method::cvode},
-                      {"granular", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode}};
+  // Each substrate's default first, then the other non-stiff scheme (issue 15: report both).
+  using liftoff::NonstiffScheme;
+  const Row rows[] = {
+      {"rigid", liftoff::Substrate(), liftoff::Method::cvode, NonstiffScheme::automatic},
+      {"rigid", liftoff::Substrate(), liftoff::Method::exact, NonstiffScheme::automatic},
+      {"compliant", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::automatic},
+      {"compl.+erk", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::erk_dormand_prince},
+      {"granular", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode, NonstiffScheme::automatic},
+      {"gran.+adams", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode, NonstiffScheme::cvode_adams}};
   double base = 0.0;
   for (const Row& row : rows) {
     liftoff::RobotParams robot = rigid;
     robot.substrate = row.substrate;
     liftoff::SolverOptions solver;
     solver.method = row.method;
+    solver.nonstiff = row.nonstiff;
     liftoff::Simulator sim(solver);
     liftoff::JumpResult r;
     Run run;
@@ -484,7 +491,7 @@ void bench_substrates(const Config& cfg, std::vector<Run>& runs) {
     run.steps_per_case = steps / double(run.cases);
     if (base == 0.0) base = run.best_s;
     run.speedup = run.best_s / base;  // here: the time relative to rigid ground on CVODE
-    std::printf("  %-10s %-6s %9.4f s %8.2f us/case %7.1f steps/case %7.1f rhs/case  x%5.2f rigid CVODE's time\n",
+    std::printf("  %-11s %-6s %9.4f s %8.2f us/case %7.1f steps/case %7.1f rhs/case  x%5.2f rigid CVODE's time\n",
                 row.name, run.method.c_str(), run.best_s, 1e6 * run.best_s / double(run.cases), run.steps_per_case,
                 rhs / double(run.cases), run.speedup);
     runs.push_back(run);
@@ -596,7 +603,7 @@ int main(int argc, char** argv) {
     }
     if (cfg.substrates) {
       std::printf("\nsubstrates on the paper grid, 1 thread (compliant: m_s = m, k_s = k, zeta_s = 0.05; granular: the "
-                  "default bed), times relative to rigid ground on CVODE:\n");
+                  "default bed; +erk / +adams: the other non-stiff scheme), times relative to rigid ground on CVODE:\n");
       bench_substrates(cfg, runs);
     }
     if (cfg.amin) {

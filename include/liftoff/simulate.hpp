@@ -17,10 +17,18 @@ enum class CvodeScheme : std::uint8_t {
   bdf_newton_dense,   ///< BDF with Newton iteration and the dense direct solver
 };
 
+/// The integrator of a substrate's non-stiff phases (its stiff ones run on CVODE's BDF).
+enum class NonstiffScheme : std::uint8_t {
+  automatic,           ///< the faster at equal accuracy, per substrate (docs/arkode.md): ERK on a granular bed, else Adams
+  erk_dormand_prince,  ///< ARKODE's explicit Runge-Kutta, Dormand-Prince 5(4), at 10x the tolerances
+  cvode_adams,         ///< CVODE's Adams-Moulton with fixed-point iteration
+};
+
 /// Integration settings for one case.
 struct SolverOptions {
   Method method = Method::automatic;                     ///< which solver; auto: exact where it has closed forms, else CVODE
-  CvodeScheme scheme = CvodeScheme::adams_fixed_point;   ///< CVODE only: method and nonlinear solver
+  CvodeScheme scheme = CvodeScheme::adams_fixed_point;   ///< CVODE on rigid ground: method and nonlinear solver
+  NonstiffScheme nonstiff = NonstiffScheme::automatic;    ///< on a substrate: the non-stiff phases' integrator
   double rtol = 3e-10;                                   ///< CVODE relative tolerance [-]; see README "Accuracy"
   double atol = 1e-12;                                   ///< CVODE absolute tolerance [m, m/s]
   double time_after_stop = 5.0;                          ///< time limit after the actuator stops [s]

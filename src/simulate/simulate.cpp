@@ -19,6 +19,9 @@ void SolverOptions::validate() const {
     fail_parameter("method", double(static_cast<int>(method)), "unknown method");
   if (scheme != CvodeScheme::adams_fixed_point && scheme != CvodeScheme::bdf_newton_dense)
     fail_parameter("scheme", double(static_cast<int>(scheme)), "unknown CVODE scheme");
+  if (nonstiff != NonstiffScheme::automatic && nonstiff != NonstiffScheme::erk_dormand_prince &&
+      nonstiff != NonstiffScheme::cvode_adams)
+    fail_parameter("nonstiff", double(static_cast<int>(nonstiff)), "unknown non-stiff scheme");
   require_positive("rtol", rtol);
   if (rtol >= 1.0) fail_parameter("rtol", rtol, "must be below 1");
   require_positive("atol", atol);

@@ -24,8 +24,16 @@ class Granular final : public GroundDynamics {
  public:
   int size() const override { return 4; }
   int extra_roots() const override { return 1; }
+  // Dormand-Prince also follows the default bed's intrusion (see stiff_now), which Adams leaves
+  // to BDF: 1.9x faster at equal median error on the paper grid (docs/arkode.md).
+  bool explicit_rk_faster() const override { return true; }
   bool stiff() const override { return true; }
-  bool stiff_now(bool contact) const override { return contact && intruding_; }
+  bool stiff_now(bool contact, bool explicit_rk) const override {
+    // An intruding foot relaxes at (k + k_g) / c. Dormand-Prince follows that within its accuracy's
+    // steps up to kExplicitRelax (the default bed's 4700 /s, docs/arkode.md); a stiffer bed, or
+    // an undamped robot (whose intrusion speed sqrt(Q / b_g) is not Lipschitz at Q = 0), needs BDF.
+    return contact && intruding_ && (!explicit_rk || relax_ > kExplicitRelax);
+  }
   double max_step(const Model& M, bool contact) const override {
     // On the bed, a quarter of the period of the robot on its spring in series with the bed's
     // (the faster of the two: held, the spring alone); in the air, where only a parabola meets the
@@ -48,6 +56,7 @@ class Granular final : public GroundDynamics {
     const GranularBed& b = *M.substrate->granular();
     k_g_ = b.k_g;
     b_g_ = b.b_g;
+    relax_ = M.c > 0.0 ? (M.k + b.k_g) / M.c : HUGE_VAL;
     // The foot rests at z0 = m g / k_g, where the bed carries the robot's weight.
     const double z0 = b.rest_depth(M.m * M.g);
     y[kX] = rest.x - z0;
@@ -152,7 +161,10 @@ class Granular final : public GroundDynamics {
     return q > 0.0 ? 2.0 * q / (M.c + std::sqrt(M.c * M.c + 4.0 * b_g_ * q)) : 0.0;
   }
 
-  double k_g_ = 1.0, b_g_ = 1.0;
+  // [1/s]: at k_g = 2e4 (15600 /s) ERK in the intrusion was already slower than BDF at equal
+  // accuracy; the default bed's 4700 /s is well inside.
+  static constexpr double kExplicitRelax = 1e4;
+  double k_g_ = 1.0, b_g_ = 1.0, relax_ = 0.0;
   bool intruding_ = false;
   double deepest_ = 0.0;
 };

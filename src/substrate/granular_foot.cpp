@@ -36,7 +36,7 @@ class GranularFoot final : public GroundDynamics {
   int extra_roots() const override { return 2; }
   bool free_flight() const override { return false; }
   bool stiff() const override { return true; }
-  bool stiff_now(bool contact) const override { return contact ? intruding_ : air_stiff_; }
+  bool stiff_now(bool contact, bool) const override { return contact ? intruding_ : air_stiff_; }
   double max_step(const Model& M, bool contact) const override {
     // A quarter of the fastest period that can carry a switch: held, the robot's ringing on its
     // spring over the bed (the foot is still); intruding, also the foot's between the spring and

@@ -27,10 +27,14 @@ class GroundDynamics {
   /// moves on its own (in_air()). False where a body hangs on the robot's spring in the air (a
   /// granular bed's massive foot): then the air is integrated as the contact is, with rhs().
   virtual bool free_flight() const { return true; }
+  /// True where Dormand-Prince beats Adams on the non-stiff phases at equal accuracy (measured
+  /// per substrate, docs/arkode.md): NonstiffScheme::automatic's choice.
+  virtual bool explicit_rk_faster() const { return false; }
   /// True when some phase is stiff (then the solver also keeps a BDF integrator).
   virtual bool stiff() const { return false; }
-  /// True when the current phase is stiff (CVODE's BDF with Newton iterations), else Adams.
-  virtual bool stiff_now(bool contact) const { (void)contact; return false; }
+  /// True when the current phase needs CVODE's BDF with Newton iterations; else it runs on the
+  /// non-stiff integrator, Dormand-Prince (`explicit_rk`) or Adams.
+  virtual bool stiff_now(bool contact, bool explicit_rk) const { (void)contact, (void)explicit_rk; return false; }
   /// The largest step in the current phase [s]: a fraction of its fastest period, so that no
   /// contact or switch is stepped over.
   virtual double max_step(const Model& M, bool contact) const = 0;

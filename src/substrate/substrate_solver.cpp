@@ -29,7 +29,7 @@ SubstrateSolver::~SubstrateSolver() = default;
 SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& substrate) {
   using namespace sundials;
   Integrator& it = integrators_[std::size_t(dynamics_index(substrate))];
-  if (it.adams) return it;
+  if (it.adams) return it;  // made at the kind's first case
   it.dynamics = make_ground_dynamics(substrate);
   it.n = it.dynamics->size();
   it.roots = kOwnRoots + it.dynamics->extra_roots();
@@ -57,6 +57,24 @@ SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& su
   it.adams = make(CV_ADAMS);
   it.nls.reset(check_created(SUNNonlinSol_FixedPoint(it.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
   check(CVodeSetNonlinearSolver(it.adams.get(), it.nls.get()), "CVodeSetNonlinearSolver");
+  const NonstiffScheme scheme = options_.nonstiff;
+  if (scheme == NonstiffScheme::erk_dormand_prince ||
+      (scheme == NonstiffScheme::automatic && it.dynamics->explicit_rk_faster())) {
+    // Dormand-Prince 5(4) on the non-stiff phases: at equal accuracy the faster on a granular bed
+    // (docs/arkode.md). Its tolerances are the options' times kErkTolerance: at one tolerance it
+    // is several times more accurate than Adams.
+    it.erk.reset(check_created(ERKStepCreate(rhs, 0.0, it.y.get(), ctx), "ERKStepCreate"));
+    void* mem = it.erk.get();
+    check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
+#if SUNDIALS_VERSION_MAJOR < 7
+    check(ERKStepSetErrHandlerFn(mem, on_error, this), "ERKStepSetErrHandlerFn");
+#endif
+    check(ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
+    check(ERKStepSStolerances(mem, kErkTolerance * options_.rtol, kErkTolerance * options_.atol), "ERKStepSStolerances");
+    check(ERKStepRootInit(mem, it.roots, roots), "ERKStepRootInit");
+    check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
+    check(ERKStepSetMaxHnilWarns(mem, -1), "ERKStepSetMaxHnilWarns");
+  }
   if (it.dynamics->stiff()) {
     // An intruding foot relaxes at (k + k_g) / c, far faster than the drive: BDF with Newton
     // iterations on a dense Jacobian, which CVODE forms by differences (a handful of states).
@@ -182,48 +200,44 @@ void SubstrateSolver::on_error(int, const char*, const char* function, char* msg
 }
 
 double SubstrateSolver::locate_crossing(double t_root) {
-  double tn = 0.0, h = 0.0;
-  CVodeGetCurrentTime(it_->mem, &tn);
-  CVodeGetLastStep(it_->mem, &h);
+  const double tn = stepper_.current_time(), h = stepper_.last_step();
   double lo = std::max(tn - h, segment_start_), hi = t_root;
   const double sign = phase_.ground ? 1.0 : -1.0;  // sign * gap is < 0 at lo and > 0 at hi
   const GroundDynamics& dyn = *it_->dynamics;
   for (int i = 0; i < 200 && hi - lo > 2.0 * 1e-16 * std::fabs(hi); ++i) {
     const double mid = 0.5 * (lo + hi);
-    sundials::check(CVodeGetDky(it_->mem, mid, 0, it_->dky.get()), "CVodeGetDky");
+    stepper_.dky(mid, it_->dky.get());
     (sign * dyn.gap(physical(mid, N_VGetArrayPointer(it_->dky.get()))) > 0.0 ? hi : lo) = mid;
   }
   return hi;
 }
 
 State SubstrateSolver::interpolate(double t) {
-  sundials::check(CVodeGetDky(it_->mem, t, 0, it_->dky.get()), "CVodeGetDky");
+  stepper_.dky(t, it_->dky.get());
   return place(t, N_VGetArrayPointer(it_->dky.get()));
 }
 
 void SubstrateSolver::harvest_stats(SolverStats& stats) {
-  long n = 0;
-  void* mem = it_->mem;
-  CVodeGetNumSteps(mem, &n);
-  stats.steps += n;
-  CVodeGetNumRhsEvals(mem, &n);
-  stats.rhs_evals += n;
-  CVodeGetNumGEvals(mem, &n);
-  stats.root_evals += n;
+  stats.steps += stepper_.steps();
+  stats.rhs_evals += stepper_.rhs_evals();
+  stats.root_evals += stepper_.root_evals();
 }
 
 void SubstrateSolver::restart(double t) {
-  // The stiff phases (an intruding foot) on BDF, the others on Adams.
-  it_->mem = it_->bdf && it_->dynamics->stiff_now(phase_.ground) ? it_->bdf.get() : it_->adams.get();
-  void* mem = it_->mem;
+  // The stiff phases (an intruding foot) on BDF, the others on Dormand-Prince or Adams.
+  const bool erk = bool(it_->erk);
+  if (it_->bdf && it_->dynamics->stiff_now(phase_.ground, erk)) {
+    stepper_ = Stepper{it_->bdf.get(), false};
+  } else {
+    stepper_ = erk ? Stepper{it_->erk.get(), true} : Stepper{it_->adams.get(), false};
+  }
   const Model& M = *model_;
   if (M.wave) {
     angle_.piece = piece_;
     angle_.last = stops_[stop_].piece - 1;
   }
   angle_.reset();
-  sundials::check(CVodeReInit(mem, t, it_->y.get()), "CVodeReInit");
-  CVodeSetInitStep(mem, 0.0);
+  stepper_.reinit(t, it_->y.get(), rhs);
   root_calls_ = 0;
   // The substrate's cap (a fraction of the motion's fastest period, so that no contact or switch
   // is stepped over); in the air while the actuator runs, the waveform's guard interval too.
@@ -236,7 +250,7 @@ void SubstrateSolver::restart(double t) {
     }
     max_step = std::min(max_step, guard);
   }
-  sundials::check(CVodeSetMaxStep(mem, max_step), "CVodeSetMaxStep");
+  stepper_.set_max_step(max_step);
   int dir[kOwnRoots + kMaxExtraRoots];
   dir[kContact] = phase_.ground ? +1 : -1;
   dir[kVelocity] = -1;
@@ -247,8 +261,8 @@ void SubstrateSolver::restart(double t) {
   dir[kPower] = -1;
   dir[kEnergy] = -1;
   it_->dynamics->directions(phase_.ground, dir + kOwnRoots);
-  sundials::check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
-  sundials::check(CVodeSetStopTime(mem, phase_.running ? piece_end() : t_limit_), "CVodeSetStopTime");
+  stepper_.set_root_direction(dir);
+  stepper_.set_stop_time(phase_.running ? piece_end() : t_limit_);
   segment_start_ = t;
 }
 
@@ -312,27 +326,29 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
     t_done = te;
   };
   while (!done) {
-    if (const auto stop = check_budget(it_->mem, options_, rec.events(), out.stats.steps)) {
+    long left = 0;
+    if (const auto stop = check_budget(options_, rec.events(), out.stats.steps, stepper_.steps(), left)) {
       finish(stop->status, t, stop->message);
       break;
     }
+    stepper_.set_max_num_steps(left);
     const double tstop = phase_.running ? piece_end() : t_limit_;
     const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
-    const int flag = CVode(it_->mem, tout, it_->y.get(), &t, CV_ONE_STEP);
+    const int flag = stepper_.step(tout, it_->y.get(), &t);
     if (flag < 0) {
-      const CaseStop stop = failed_step(flag, root_search_cut_, error_, options_);
+      const CaseStop stop = failed_step(flag, stepper_.flag_name(flag), root_search_cut_, error_, options_);
       finish(stop.status, t, stop.message);
       break;
     }
     int info[kOwnRoots + kMaxExtraRoots] = {};
     if (flag == CV_ROOT_RETURN) {
-      CVodeGetRootInfo(it_->mem, info);
+      stepper_.root_info(info);
       // A gap extreme past 0 (a contact inside the last step): this phase ends at its crossing,
       // where the integration restarts; the roots found later in the step are found again.
       const double gap = dyn.gap(physical(t, y));
       if (info[kContact] == 0 && info[kEnergy] == 0 && info[kGapRate] != 0 && (phase_.ground ? gap > 0.0 : gap < 0.0)) {
         t = locate_crossing(t);
-        sundials::check(CVodeGetDky(it_->mem, t, 0, it_->y.get()), "CVodeGetDky");
+        stepper_.dky(t, it_->y.get());
         for (int i = 0; i < it_->roots; ++i) info[i] = 0;
         info[kContact] = 1;
       }
@@ -393,10 +409,9 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
       if (M.wave) angle_.piece = angle_.last = piece_, angle_.reset();  // the new piece's right limits
       const State after_jump = place(t, y);
       if (next.velocity_jump != 0.0) rec.impulse(t, s, after_jump, phase_, piece_);
-      double h_last = 0.0;
-      CVodeGetLastStep(it_->mem, &h_last);
+      const double h_last = stepper_.last_step();
       reinit(t);
-      CVodeSetInitStep(it_->mem, h_last);
+      stepper_.set_init_step(h_last);
     } else if (phase_.running) {
       work_at_stop = y[it_->n - 1];
       // In a free flight the centre of mass keeps its velocity.

@@ -12,6 +12,7 @@
 #include "liftoff/simulate.hpp"
 #include "model/model.hpp"
 #include "substrate/ground_dynamics.hpp"
+#include "substrate/stepper.hpp"
 
 namespace liftoff::detail {
 
@@ -33,6 +34,10 @@ class SubstrateSolver {
   // The solver's own root slots; a substrate's extra ones follow. A slot that does not apply to
   // the phase returns a constant.
   enum Root { kContact = 0, kVelocity = 1, kPower = 2, kEnergy = 3, kGapRate = 4, kOwnRoots = 5 };
+  // ERKStep's tolerances against the options' (rtol, atol): at one tolerance Dormand-Prince is
+  // several times more accurate than CVODE's Adams; at 10x it has about Adams' median error on
+  // the paper grid (platform: 2.0e-10 against 3.7e-10; bed: 1.4e-8 against 1.7e-8; docs/arkode.md).
+  static constexpr double kErkTolerance = 10.0;
   // One substrate kind's integrator and dynamics.
   struct Integrator {
     std::unique_ptr<GroundDynamics> dynamics;
@@ -42,7 +47,7 @@ class SubstrateSolver {
     sundials::LinearSolver ls;
     sundials::NonlinearSolver nls;
     sundials::CvodeMemory adams, bdf;  // bdf only for a substrate with stiff phases
-    void* mem = nullptr;               // the one the current phase runs on
+    ErkMemory erk;                     // with NonstiffScheme::erk_dormand_prince: the non-stiff phases'
   };
 
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept;
@@ -80,6 +85,7 @@ class SubstrateSolver {
   sundials::Context ctx_;
   std::array<Integrator, kDynamicsKinds> integrators_;  // by dynamics_index (rigid's stays empty)
   Integrator* it_ = nullptr;               // the case's
+  Stepper stepper_;                        // the memory the current phase runs on
   std::optional<Model> model_;             // a copy of the case's model, whose spring base moves along it
   Phase phase_;
   bool free_flight_ = true;  // the case's dynamics flies the robot free (GroundDynamics::free_flight)

@@ -367,7 +367,8 @@ TEST_CASE("the foot only sinks, and the trajectory carries the substrate's state
   REQUIRE(tr.substrate_x.size() == tr.size());
   REQUIRE(tr.substrate_v.size() == tr.size());
   for (std::size_t i = 1; i < tr.size(); ++i) {
-    CHECK(tr.substrate_x[i] >= tr.substrate_x[i - 1]);
+    // To round-off: Dormand-Prince's interpolant of a constant z comes back within 1e-17 of it.
+    CHECK(tr.substrate_x[i] >= tr.substrate_x[i - 1] * (1.0 - 1e-14));
     CHECK(tr.substrate_v[i] >= 0.0);
     // In contact the spring is compressed (x + z <= 0), in the air free (x + z >= 0).
     const double gap = tr.x[i] + tr.substrate_x[i];
@@ -467,4 +468,50 @@ TEST_CASE("substrates: every parameter is refused by name and value", "[substrat
   RobotParams bouncy = on(GranularBed{});
   bouncy.e = 1.5;
   CHECK(refusal([&] { simulate(bouncy, drive(10.0, 0.0)); }).rfind("e = 1.5", 0) == 0);
+}
+
+TEST_CASE("substrates: Dormand-Prince and Adams agree on the non-stiff phases", "[substrate][erk]") {
+  // NonstiffScheme::automatic runs ERK on the granular bed (its intrusion too, at the default
+  // bed's relaxation rate) and Adams on the platform; each scheme must give the other's results.
+  const RobotParams rigid;
+  const std::vector<RobotParams> robots = {on(platform(rigid.mass(), rigid.k, 0.05)), on(GranularBed{}), on(bed(1e6))};
+  for (const RobotParams& r : robots) {
+    long erk_steps = 0, adams_steps = 0;
+    for (const Actuation& a : {single_jump(r), stutter_jump(r), drive(7.0, 2.0), drive(25.0, 4.0)}) {
+      SolverOptions erk = tight(), adams = tight();
+      erk.nonstiff = NonstiffScheme::erk_dormand_prince;
+      adams.nonstiff = NonstiffScheme::cvode_adams;
+      const JumpResult e = simulate(r, a, erk), d = simulate(r, a, adams);
+      INFO(r.substrate.name() << " k_g " << (r.substrate.granular() ? r.substrate.granular()->k_g : 0.0) << ", f = "
+                              << a.frequency << ", phi = " << a.phase);
+      REQUIRE(e.status == Status::ok);
+      REQUIRE(d.status == Status::ok);
+      CHECK(e.n_flights == d.n_flights);
+      CHECK(e.h_max == Approx(d.h_max).margin(1e-10));
+      CHECK(e.z_max == Approx(d.z_max).margin(1e-10));
+      CHECK(e.motor_work == Approx(d.motor_work).epsilon(1e-8));
+      // At the defaults, within the tolerances' reach (the bed's max error over the paper grid is
+      // 3e-10 m for both; docs/arkode.md).
+      SolverOptions erk_default, adams_default;
+      erk_default.nonstiff = NonstiffScheme::erk_dormand_prince;
+      adams_default.nonstiff = NonstiffScheme::cvode_adams;
+      const JumpResult ed = simulate(r, a, erk_default), dd = simulate(r, a, adams_default);
+      CHECK(ed.h_max == Approx(d.h_max).margin(2e-9));
+      CHECK(dd.h_max == Approx(d.h_max).margin(2e-9));
+      erk_steps += ed.stats.steps;
+      adams_steps += dd.stats.steps;
+    }
+    // On the default bed ERK follows the intrusion that Adams leaves to BDF's many short steps
+    // (measured on the paper grid: 151 steps a case against 410 at the defaults).
+    if (r.substrate.granular() && r.substrate.granular()->k_g == 2000.0) CHECK(erk_steps < 0.7 * adams_steps);
+  }
+  // automatic is ERK on the bed and Adams on the platform: it equals the one it picks, bit for bit.
+  SolverOptions automatic, erk, adams;
+  erk.nonstiff = NonstiffScheme::erk_dormand_prince;
+  adams.nonstiff = NonstiffScheme::cvode_adams;
+  CHECK(simulate(robots[1], single_jump(rigid), automatic).h_max == simulate(robots[1], single_jump(rigid), erk).h_max);
+  CHECK(simulate(robots[0], single_jump(rigid), automatic).h_max == simulate(robots[0], single_jump(rigid), adams).h_max);
+  SolverOptions bad;
+  bad.nonstiff = static_cast<NonstiffScheme>(7);
+  CHECK(refusal([&] { simulate(robots[1], single_jump(rigid), bad); }).rfind("nonstiff = 7", 0) == 0);
 }
