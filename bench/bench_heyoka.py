@@ -222,8 +222,8 @@ def choose_tol(frequency: np.ndarray, phase: np.ndarray, exact: Any, target: flo
     for tol in AUTO_TOLS:
         model = HeyokaRigid(tol=tol)
         err = errors(model.run_grid(frequency, phase), exact)
-        say(f"  tol {tol:8.1e}  order {model.order:2d}  max |dh| {err['h_max_abs']:.2e} m  "
-            f"n_flights mismatches {err['n_flights_mismatch']}")
+        say(f"  tol {tol:8.1e}  order {model.order:2d}  compiled in {model.compile_s:.2f} s  "
+            f"max |dh| {err['h_max_abs']:.2e} m  n_flights mismatches {err['n_flights_mismatch']}")
         if err["h_max_abs"] <= target and err["n_flights_mismatch"] == 0:
             chosen = tol
             break
@@ -269,7 +269,8 @@ def main(argv: Optional[list[str]] = None) -> int:
     model = HeyokaRigid(tol=tol)
     hv = model.run_grid(frequency, phase)
     hy_err = errors(hv, exact)
-    say(f"heyoka tol {tol:g} (order {model.order}, compiled once in {model.compile_s:.2f} s) against exact: "
+    # heyoka keeps compiled integrators in an in-memory cache: a tolerance the scan built comes back at once.
+    say(f"heyoka tol {tol:g} (order {model.order}, built once in {model.compile_s:.2f} s) against exact: "
         f"max |dh| {hy_err['h_max_abs']:.2e} m, n_flights mismatches {hy_err['n_flights_mismatch']}, "
         f"max |dt_end| {hy_err['t_end_abs']:.2e} s, cases not ok {int(np.sum(~hv['ok']))}")
 
