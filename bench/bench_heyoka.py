@@ -313,7 +313,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     wrapped_total = time.perf_counter() - t0
     model.ta = real_ta
 
-    # Timed blocks, alternating: liftoff cvode (the whole grid, one thread), then heyoka (the same).
+    # Timed blocks, alternating: liftoff cvode (the whole grid, one thread), liftoff exact, heyoka.
     bar = None
     if args.progress:
         try:
@@ -322,11 +322,14 @@ def main(argv: Optional[list[str]] = None) -> int:
             bar = tqdm(total=args.blocks * n, desc="heyoka", unit="case", leave=False)
         except ImportError:
             bar = None
-    t_lo, t_hy = [], []
+    t_lo, t_hy, t_ex = [], [], []
     for _ in range(args.blocks):
         t0 = time.perf_counter()
         liftoff_grid(frequency, phase, "cvode", args.rtol)
         t_lo.append((time.perf_counter() - t0) / n)
+        t0 = time.perf_counter()
+        liftoff_grid(frequency, phase, "exact", None)  # a reference row: liftoff's closed-form path
+        t_ex.append((time.perf_counter() - t0) / n)
         t0 = time.perf_counter()
         model.run_grid(frequency, phase, progress=bar.update if bar else None)
         t_hy.append((time.perf_counter() - t0) / n)
@@ -337,6 +340,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     say(f"\ntimed, {args.blocks} alternating blocks of {n} cases, one thread (us per case):")
     say(f"  liftoff cvode   {us(t_lo)}   median {1e6 * statistics.median(t_lo):7.1f}")
     say(f"  heyoka          {us(t_hy)}   median {1e6 * statistics.median(t_hy):7.1f}")
+    say(f"  liftoff exact   {us(t_ex)}   median {1e6 * statistics.median(t_ex):7.1f}   (reference)")
     say(f"  ratio liftoff/heyoka per block  {' '.join(f'{r:5.2f}' for r in ratios)}   "
         f"median {statistics.median(ratios):.2f}  (target <= 1.5)")
     share = inner[0] / wrapped_total
@@ -349,7 +353,8 @@ def main(argv: Optional[list[str]] = None) -> int:
             "heyoka_tol": tol, "heyoka_order": model.order, "heyoka_compile_s": model.compile_s,
             "errors_vs_exact": {"liftoff_cvode": cv_err, "heyoka": hy_err},
             "per_case_counts": {"liftoff_cvode": cv_counts, "heyoka_steps": hy_steps, "heyoka_segments": hy_segments},
-            "us_per_case": {"liftoff_cvode": [1e6 * x for x in t_lo], "heyoka": [1e6 * x for x in t_hy]},
+            "us_per_case": {"liftoff_cvode": [1e6 * x for x in t_lo], "heyoka": [1e6 * x for x in t_hy],
+                            "liftoff_exact": [1e6 * x for x in t_ex]},
             "ratio_liftoff_over_heyoka": ratios, "heyoka_share_in_propagate": share,
         }
         with open(args.json, "w") as fh:
