@@ -37,6 +37,7 @@ nav:
   - Hardening: hardening.md
   - Performance: performance.md
   - ARKODE against CVODE: arkode.md
+  - heyoka.py against CVODE: heyoka.md
   - The paper's claims: claims.md
   - Layout: layout.md
   - Python API: api.md

@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """liftoff's rigid-ground CVODE path against heyoka.py on the paper's grid, side by side.
 
-The paper's model (docs/MODEL.md: Eq. 1, the events, the end rules) with the sine actuator is
-written a second time as a heyoka.py hybrid event loop; both engines run the same cases in one
-process, and both are checked against liftoff's closed-form method ("exact"). heyoka.py is an
+The paper's model (MODEL.md in shared/, summed up in docs/model.md: Eq. 1, the events, the end
+rules) with the sine actuator is written a second time as a heyoka.py hybrid event loop; both
+engines run the same cases in one process, and both are checked against liftoff's closed-form
+method ("exact"). heyoka.py is an
 optional dependency of this benchmark only (pip install heyoka): without it the script exits
 with status 2.
 
