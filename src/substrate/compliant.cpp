@@ -19,6 +19,9 @@ namespace {
 class Compliant final : public GroundDynamics {
  public:
   int size() const override { return 5; }
+  // Dormand-Prince at 10x the tolerances: Adams' median error, 3-5% faster on the paper grid
+  // (docs/arkode.md).
+  bool explicit_rk_faster() const override { return true; }
   // One extra root, y_s' = 0, only to catch the platform's extremes between steps.
   int extra_roots() const override { return 1; }
   void roots(const Model&, const double* y, bool, double* g) const override { g[0] = y[kSub + 1]; }
