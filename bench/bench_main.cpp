@@ -459,7 +459,7 @@ void bench_substrates(const Config& cfg, std::vector<Run>& runs) {
       {"rigid", liftoff::Substrate(), liftoff::Method::cvode, NonstiffScheme::automatic},
       {"rigid", liftoff::Substrate(), liftoff::Method::exact, NonstiffScheme::automatic},
       {"compliant", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::automatic},
-      {"compl.+erk", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::erk_dormand_prince},
+      {"compl.+adams", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::cvode_adams},
       {"granular", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode, NonstiffScheme::automatic},
       {"gran.+adams", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode, NonstiffScheme::cvode_adams}};
   double base = 0.0;
@@ -491,7 +491,7 @@ void bench_substrates(const Config& cfg, std::vector<Run>& runs) {
     run.steps_per_case = steps / double(run.cases);
     if (base == 0.0) base = run.best_s;
     run.speedup = run.best_s / base;  // here: the time relative to rigid ground on CVODE
-    std::printf("  %-11s %-6s %9.4f s %8.2f us/case %7.1f steps/case %7.1f rhs/case  x%5.2f rigid CVODE's time\n",
+    std::printf("  %-12s %-6s %9.4f s %8.2f us/case %7.1f steps/case %7.1f rhs/case  x%5.2f rigid CVODE's time\n",
                 row.name, run.method.c_str(), run.best_s, 1e6 * run.best_s / double(run.cases), run.steps_per_case,
                 rhs / double(run.cases), run.speedup);
     runs.push_back(run);
@@ -603,7 +603,7 @@ int main(int argc, char** argv) {
     }
     if (cfg.substrates) {
       std::printf("\nsubstrates on the paper grid, 1 thread (compliant: m_s = m, k_s = k, zeta_s = 0.05; granular: the "
-                  "default bed; +erk / +adams: the other non-stiff scheme), times relative to rigid ground on CVODE:\n");
+                  "default bed; +adams: CVODE's Adams on the non-stiff phases instead of Dormand-Prince), times relative to rigid ground on CVODE:\n");
       bench_substrates(cfg, runs);
     }
     if (cfg.amin) {

@@ -294,6 +294,7 @@ void simulate_on_substrate(FuzzedDataProvider& in, RobotParams robot, SolverOpti
     robot.substrate = b;
   }
   const Actuation act = make_actuation(in);
+  o.nonstiff = static_cast<NonstiffScheme>(in.ConsumeIntegralInRange<int>(0, 2));  // every non-stiff integrator
   o.max_steps = std::min(o.max_steps, 5000L);
   // A trajectory of at most 1e5 rows, as for the waveforms (more is work, not a fault).
   if (o.trajectory && !((act.duration() + o.time_after_stop) / o.sample_interval < 1e5)) o.trajectory = false;
