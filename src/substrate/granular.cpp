@@ -116,6 +116,7 @@ class Granular final : public GroundDynamics {
     const double s = y[kX] + y[kSub], v = y[kV];
     return 0.5 * M.m * v * v + 0.5 * M.k * s * s + M.m * M.g * s;
   }
+  bool place_reads_accel() const override { return true; }  // the intrusion's z'' needs x''
   void place(Model& M, const double* y, bool contact, double a) const override {
     double zd = 0.0, zdd = 0.0;
     if (contact && intruding_) {

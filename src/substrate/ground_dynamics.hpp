@@ -83,6 +83,9 @@ class GroundDynamics {
   /// lift off again (a Lyapunov function of the unforced motion, 0 at the lowest lift-off).
   virtual double lift_margin(const Model& M, const double* y) const = 0;
 
+  /// True where place() reads the robot's acceleration (else the solver passes 0 and spares the
+  /// right-hand side it would take: place() runs at every root and meter evaluation).
+  virtual bool place_reads_accel() const { return false; }
   /// Moves the model's spring base (base_x, base_v, base_a) and substrate state (sub_x, sub_v) to
   /// the state y, whose robot acceleration is `a` [m/s^2] (in contact; ignored in the air).
   virtual void place(Model& M, const double* y, bool contact, double a) const = 0;

@@ -158,7 +158,11 @@ State SubstrateSolver::place(double t, const double* y) { return place_physical(
 
 State SubstrateSolver::place_physical(double t, const double* p) {
   double a;
-  if (phase_.ground || !free_flight_) {
+  if (!it_->dynamics->place_reads_accel()) {
+    // Only the forcing angle at t is needed (the root functions read it): no right-hand side.
+    actuator_accel(t);
+    a = 0.0;
+  } else if (phase_.ground || !free_flight_) {
     a = derivatives(t, p, N_VGetArrayPointer(it_->scratch.get()));
   } else {
     a = -model_->ma_m * actuator_accel(t) - model_->g;
