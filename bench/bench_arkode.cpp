@@ -85,7 +85,7 @@ struct Model {
     const double q = excess(y);
     return q > 0.0 ? 2.0 * q / (c + std::sqrt(c * c + 4.0 * b_g * q)) : 0.0;
   }
-  // The production ground_rate() (granular: the yields() probe reads it).
+  // The production ground_rate() (granular: fastest_rate(), which its yields() probe reads).
   double ground_rate() const {
     if (sub == Sub::rigid) return std::sqrt(k / m);
     if (sub == Sub::compliant) return std::sqrt(k / m + (k + k_s) / m_s);

@@ -34,14 +34,14 @@ class Granular final : public GroundDynamics {
     return contact ? 0.5 * M_PI / w : 2.0 * M_PI / std::sqrt(M.k_m);
   }
   double ground_rate(const Model& M) const override {
-    // Held, the robot rings on its spring over a yielding floor; intruding, z' relaxes at
-    // (k + k_g) / c (about 4700 /s with the defaults). That decay is what the meter's quadrature
-    // must follow within a step; past 1e4 /s CVODE's own steps are far shorter than it, and the
-    // interpolant within each is smooth, so the cap only bounds the meter's node count.
-    const GranularBed& b = *M.substrate->granular();
-    const double ring = std::sqrt((M.k + b.k_g) / M.m);
-    const double relax = M.c > 0.0 ? (M.k + b.k_g) / M.c : HUGE_VAL;
-    return std::max(ring, std::min(relax, 1e4));
+    // The robot ringing on its spring over the bed, the one oscillation the motion keeps on the
+    // ground; the meter sizes its quadrature within each CVODE step by it. Not the intrusion's
+    // relaxation (k + k_g) / c (about 4700 /s with the defaults): where that decay is excited (a
+    // switch, a start from rest) CVODE's own steps are far shorter than it, and where they are
+    // not the interpolant is smooth on the ring's scale. Counting it made the meter place 58
+    // times the nodes in every held step (a fixed foot, nothing relaxing): 1445 evaluations a
+    // case on the paper grid against 922, positive_work within 3.4e-12 J of it.
+    return std::sqrt((M.k + M.substrate->granular()->k_g) / M.m);
   }
 
   void start(const Model& M, State rest, double* y) override {
@@ -138,8 +138,14 @@ class Granular final : public GroundDynamics {
     const double fs = -(M.k * (y[kX] + y[kSub]) + M.c * y[kV]);
     if (std::fabs(q) > 1e-12 * (std::fabs(fs) + k_g_ * y[kSub])) return q > 0.0;
     const double a = -M.ma_m * xa2 + fs / M.m - M.g;
-    const double delta = 1e-6 * 2.0 * M_PI / ground_rate(M);
+    const double delta = 1e-6 * 2.0 * M_PI / fastest_rate(M);
     return (-M.k * y[kV] - M.c * a) * delta - 0.5 * M.k * a * delta * delta > 0.0;
+  }
+  // The fastest rate of the motion on the bed [1/s]: the ring, or the intrusion's relaxation
+  // (k + k_g) / c, capped at 1e4 /s (infinite at c = 0).
+  double fastest_rate(const Model& M) const {
+    const double relax = M.c > 0.0 ? (M.k + M.substrate->granular()->k_g) / M.c : HUGE_VAL;
+    return std::max(ground_rate(M), std::min(relax, 1e4));
   }
   // Q: F_s at z' = 0 less what the bed holds at rest, k_g z.
   double excess(const Model& M, const double* y) const {
