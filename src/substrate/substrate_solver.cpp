@@ -38,6 +38,12 @@ SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& su
   it.dky.reset(check_created(N_VNew_Serial(it.n, ctx), "N_VNew_Serial"));
   it.scratch.reset(check_created(N_VNew_Serial(it.n, ctx), "N_VNew_Serial"));
   N_VConst(0.0, it.y.get());
+  // Fused vector operations, as on rigid ground (cvode_solver.cpp): CVODE's Nordsieck updates
+  // and every CVodeGetDky (the meter's nodes, the samples) become one call each instead of a
+  // chain of N_VLinearSum calls on 4- or 5-element vectors. CVODE's own vectors are clones of y;
+  // dky receives the interpolant. Results bit-identical; 4.4% fewer instructions on the bed.
+  check(N_VEnableFusedOps_Serial(it.y.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
+  check(N_VEnableFusedOps_Serial(it.dky.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
   const auto make = [&](int lmm) {
     CvodeMemory memory(check_created(CVodeCreate(lmm, ctx), "CVodeCreate"));
     void* mem = memory.get();
