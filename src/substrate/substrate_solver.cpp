@@ -70,6 +70,12 @@ SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& su
     it.jac.reset(check_created(SUNDenseMatrix(it.n, it.n, ctx), "SUNDenseMatrix"));
     it.ls.reset(check_created(SUNLinSol_Dense(it.y.get(), it.jac.get(), ctx), "SUNLinSol_Dense"));
     check(CVodeSetLinearSolver(it.bdf.get(), it.ls.get(), it.jac.get()), "CVodeSetLinearSolver");
+    // The step follows the error estimate up as soon as it allows growth: CVODE's default keeps h
+    // until it could grow 1.5 times, to spare Newton matrices, but the intrusion's solution is
+    // graded towards the ends of the phase, where z' behaves like a square root of the time
+    // (b_g z'^2 >> c z'), and on such a mesh a held h costs steps: 298 BDF steps a case on the
+    // paper grid against 261, for 8 more Newton matrices (4 x 4) a case.
+    check(CVodeSetEtaFixedStepBounds(it.bdf.get(), 0.0, 1.0001), "CVodeSetEtaFixedStepBounds");
   }
   return it;
 }
