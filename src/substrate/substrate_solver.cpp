@@ -74,8 +74,11 @@ SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& su
     // until it could grow 1.5 times, to spare Newton matrices, but the intrusion's solution is
     // graded towards the ends of the phase, where z' behaves like a square root of the time
     // (b_g z'^2 >> c z'), and on such a mesh a held h costs steps: 298 BDF steps a case on the
-    // paper grid against 261, for 8 more Newton matrices (4 x 4) a case.
+    // paper grid against 261, for 8 more Newton matrices (4 x 4) a case. (SUNDIALS 6.2 and later;
+    // older ones keep their default.)
+#if SUNDIALS_VERSION_MAJOR > 6 || (SUNDIALS_VERSION_MAJOR == 6 && SUNDIALS_VERSION_MINOR >= 2)
     check(CVodeSetEtaFixedStepBounds(it.bdf.get(), 0.0, 1.0001), "CVodeSetEtaFixedStepBounds");
+#endif
   }
   return it;
 }
