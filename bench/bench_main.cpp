@@ -459,7 +459,7 @@ void bench_substrates(const Config& cfg, std::vector<Run>& runs) {
       {"rigid", liftoff::Substrate(), liftoff::Method::cvode, NonstiffScheme::automatic},
       {"rigid", liftoff::Substrate(), liftoff::Method::exact, NonstiffScheme::automatic},
       {"compliant", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::automatic},
-      {"compl.+erk", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::erk_dormand_prince},
+      {"compl.+adams", liftoff::Substrate(platform), liftoff::Method::cvode, NonstiffScheme::cvode_adams},
       {"granular", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode, NonstiffScheme::automatic},
       {"gran.+adams", liftoff::Substrate(liftoff::GranularBed{}), liftoff::Method::cvode, NonstiffScheme::cvode_adams}};
   double base = 0.0;
@@ -603,7 +603,7 @@ int main(int argc, char** argv) {
     }
     if (cfg.substrates) {
       std::printf("\nsubstrates on the paper grid, 1 thread (compliant: m_s = m, k_s = k, zeta_s = 0.05; granular: the "
-                  "default bed; +erk / +adams: the non-default scheme on the non-stiff phases), times relative to rigid ground on CVODE:\n");
+                  "default bed; +adams: CVODE's Adams on the non-stiff phases instead of the default Dormand-Prince), times relative to rigid ground on CVODE:\n");
       bench_substrates(cfg, runs);
     }
     if (cfg.amin) {

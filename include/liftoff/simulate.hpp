@@ -19,7 +19,7 @@ enum class CvodeScheme : std::uint8_t {
 
 /// The integrator of a substrate's non-stiff phases (its stiff ones run on CVODE's BDF).
 enum class NonstiffScheme : std::uint8_t {
-  automatic,           ///< the faster at equal accuracy, per substrate (docs/arkode.md): ERK on the massless foot's bed, else Adams
+  automatic,           ///< the faster at equal accuracy, per substrate (docs/arkode.md): ERK, but Adams under a foot with mass
   erk_dormand_prince,  ///< ARKODE's explicit Runge-Kutta, Dormand-Prince 5(4), at 10x the tolerances
   cvode_adams,         ///< CVODE's Adams-Moulton with fixed-point iteration
 };

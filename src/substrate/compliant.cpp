@@ -19,8 +19,9 @@ namespace {
 class Compliant final : public GroundDynamics {
  public:
   int size() const override { return 5; }
-  // Adams on the non-stiff phases by default: Dormand-Prince at equal accuracy ties with it (four
-  // runs on the paper grid, -5% to +1%; docs/arkode.md), and Adams' max error is the smaller.
+  // Dormand-Prince at 10x the tolerances has about Adams' accuracy here and took 0.80-0.91 of its
+  // time in four quiet bench runs on the paper grid (docs/arkode.md).
+  bool explicit_rk_faster() const override { return true; }
   // One extra root, y_s' = 0, only to catch the platform's extremes between steps.
   int extra_roots() const override { return 1; }
   void roots(const Model&, const double* y, bool, double* g) const override { g[0] = y[kSub + 1]; }

@@ -471,9 +471,8 @@ TEST_CASE("substrates: every parameter is refused by name and value", "[substrat
 }
 
 TEST_CASE("substrates: Dormand-Prince and Adams agree on the non-stiff phases", "[substrate][erk]") {
-  // NonstiffScheme::automatic runs ERK on the massless foot's bed (its intrusion too, at the
-  // default bed's relaxation rate) and Adams on the platform; each scheme must give the other's
-  // results.
+  // NonstiffScheme::automatic runs ERK on the platform and the massless foot's bed (its intrusion
+  // too, at the default bed's relaxation rate); each scheme must give the other's results.
   const RobotParams rigid;
   const std::vector<RobotParams> robots = {on(platform(rigid.mass(), rigid.k, 0.05)), on(GranularBed{}), on(bed(1e6))};
   for (const RobotParams& r : robots) {
@@ -506,13 +505,13 @@ TEST_CASE("substrates: Dormand-Prince and Adams agree on the non-stiff phases", 
     // (measured on the paper grid: 151 steps a case against 410 at the defaults).
     if (r.substrate.granular() && r.substrate.granular()->k_g == 2000.0) CHECK(erk_steps < 0.7 * adams_steps);
   }
-  // automatic is ERK on the bed, Adams on the platform and under a foot with mass: it equals the
+  // automatic is ERK on the platform and the bed, Adams under a foot with mass: it equals the
   // one it picks, bit for bit.
   SolverOptions automatic, erk, adams;
   erk.nonstiff = NonstiffScheme::erk_dormand_prince;
   adams.nonstiff = NonstiffScheme::cvode_adams;
   CHECK(simulate(robots[1], single_jump(rigid), automatic).h_max == simulate(robots[1], single_jump(rigid), erk).h_max);
-  CHECK(simulate(robots[0], single_jump(rigid), automatic).h_max == simulate(robots[0], single_jump(rigid), adams).h_max);
+  CHECK(simulate(robots[0], single_jump(rigid), automatic).h_max == simulate(robots[0], single_jump(rigid), erk).h_max);
   GranularBed foot;
   foot.m_f = 0.02;
   CHECK(simulate(on(foot), single_jump(rigid), automatic).h_max == simulate(on(foot), single_jump(rigid), adams).h_max);
