@@ -19,7 +19,7 @@ namespace {
 class Compliant final : public GroundDynamics {
  public:
   int size() const override { return 5; }
-  // Dormand-Prince at 10x the tolerances has about Adams' accuracy here and took 0.80-0.91 of its
+  // Dormand-Prince at 10x the tolerances has about Adams' accuracy here and took 0.80-0.92 of its
   // time in four quiet bench runs on the paper grid (docs/arkode.md).
   bool explicit_rk_faster() const override { return true; }
   // One extra root, y_s' = 0, only to catch the platform's extremes between steps.
