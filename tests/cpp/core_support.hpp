@@ -23,6 +23,16 @@ inline Actuation drive(double f, double phi, double amplitude = 0.004, double cy
   return a;
 }
 
+/// CVODE at rtol 1e-11, atol 1e-14: the substrate tests' setting (tight, and quicker than
+/// reference_options() on the stiff beds).
+inline SolverOptions tight() {
+  SolverOptions o;
+  o.method = liftoff::Method::cvode;
+  o.rtol = 1e-11;
+  o.atol = 1e-14;
+  return o;
+}
+
 /// Tight CVODE settings used as the reference where the exact solver is not the subject.
 inline SolverOptions reference_options() {
   SolverOptions o;

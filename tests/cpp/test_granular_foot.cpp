@@ -12,16 +12,9 @@
 
 using namespace liftoff;
 using liftoff::test::drive;
+using liftoff::test::tight;
 
 namespace {
-
-SolverOptions tight() {
-  SolverOptions o;
-  o.method = Method::cvode;
-  o.rtol = 1e-11;
-  o.atol = 1e-14;
-  return o;
-}
 
 RobotParams on_foot(double m_f, double alpha, double m_add_max, RobotParams r = {}) {
   GranularBed b;
@@ -103,24 +96,14 @@ Reference foot_reference(const RobotParams& r, const Actuation& a) {
       t += h;
       s = next;
       const double n = fs(s) + b.m_f * g;
-      if (mode == held) {
-        if (n < 0.0) {
-          mode = air;
-          floor = s.z;
-          ++out.flights;
-        } else {
-          mode = intruding;
-          s.u = 0.0;
-        }
-      } else if (mode == intruding) {
+      if (mode != air && n < 0.0) {  // the spring pulls the foot off the bed
+        if (mode == intruding) s.u = 0.0;
+        mode = air;
+        floor = s.z;
+        ++out.flights;
+      } else if (mode != air) {  // held starts to intrude, or an intruding foot stops
         s.u = 0.0;
-        if (n < 0.0) {
-          mode = air;
-          floor = s.z;
-          ++out.flights;
-        } else {
-          mode = held;
-        }
+        mode = mode == held ? intruding : held;
       } else {
         out.t_end = t;
         if (!running) break;

@@ -19,20 +19,13 @@
 
 using namespace liftoff;
 using liftoff::test::drive;
+using liftoff::test::tight;
 
 namespace {
 
 // The paper's best single jump and its stutter jump (MODEL.md's reference cases).
 Actuation single_jump(const RobotParams& r) { return drive(1.55 * r.natural_frequency(), 1.5 * M_PI); }
 Actuation stutter_jump(const RobotParams& r) { return drive(0.72 * r.natural_frequency(), 0.5 * M_PI); }
-
-SolverOptions tight() {
-  SolverOptions o;
-  o.method = Method::cvode;
-  o.rtol = 1e-11;
-  o.atol = 1e-14;
-  return o;
-}
 
 RobotParams on(const Substrate& s, RobotParams r = {}) {
   r.substrate = s;
