@@ -66,9 +66,9 @@ SubstrateSolver::Integrator& SubstrateSolver::integrator_for(const Substrate& su
   const NonstiffScheme scheme = options_.nonstiff;
   if (scheme == NonstiffScheme::erk_dormand_prince ||
       (scheme == NonstiffScheme::automatic && it.dynamics->explicit_rk_faster())) {
-    // Dormand-Prince 5(4) on the non-stiff phases: at equal accuracy the faster on a granular bed
-    // (docs/arkode.md). Its tolerances are the options' times kErkTolerance: at one tolerance it
-    // is several times more accurate than Adams.
+    // Dormand-Prince 5(4) on the non-stiff phases: at equal accuracy the faster on the platform
+    // and the massless foot's bed (docs/arkode.md). Its tolerances are the options' times
+    // kErkTolerance: at one tolerance it is several times more accurate than Adams.
     it.erk.reset(check_created(ERKStepCreate(rhs, 0.0, it.y.get(), ctx), "ERKStepCreate"));
     void* mem = it.erk.get();
     check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
