@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "substrate/bed_yield.hpp"
 #include "substrate/ground_dynamics.hpp"
 
 namespace liftoff::detail {
@@ -137,26 +138,14 @@ class Granular final : public GroundDynamics {
   void write(JumpResult& out) const override { out.z_max = deepest_; }
 
  private:
-  // Whether the foot intrudes from this state: Q > 0, or Q at 0 (to round-off) and rising. A
-  // root function that starts at 0 reports no crossing, so on the boundary the mode is that of Q
-  // a moment delta later, held: Q' delta + Q'' delta^2 / 2 with Q' = -k v - c x'' and Q'' ~ -k x''
-  // (its c x''' part matters only where v and x'' vanish together). A start from rest has v at
-  // round-off (cos(3 pi / 2) != 0), where Q'' decides; delta is a millionth of the fastest period,
-  // far below any motion's time scale and far above round-off's.
+  // Whether the foot intrudes from this state (bed_yield.hpp's rule, with Q).
   bool yields(const Model& M, const double* y, double xa2) const {
-    const double q = excess(M, y);
     const double fs = -(M.k * (y[kX] + y[kSub]) + M.c * y[kV]);
-    if (std::fabs(q) > 1e-12 * (std::fabs(fs) + k_g_ * y[kSub])) return q > 0.0;
-    const double a = -M.ma_m * xa2 + fs / M.m - M.g;
-    const double delta = 1e-6 * 2.0 * M_PI / fastest_rate(M);
-    return (-M.k * y[kV] - M.c * a) * delta - 0.5 * M.k * a * delta * delta > 0.0;
+    return starts_to_intrude(M, excess(M, y), fs, k_g_ * y[kSub], y[kV], xa2, fastest_rate(M));
   }
   // The fastest rate of the motion on the bed [1/s]: the ring, or the intrusion's relaxation
   // (k + k_g) / c, capped at 1e4 /s (infinite at c = 0).
-  double fastest_rate(const Model& M) const {
-    const double relax = M.c > 0.0 ? (M.k + M.substrate->granular()->k_g) / M.c : HUGE_VAL;
-    return std::max(ground_rate(M), std::min(relax, 1e4));
-  }
+  double fastest_rate(const Model& M) const { return std::max(ground_rate(M), std::min(relax_, 1e4)); }
   // Q: F_s at z' = 0 less what the bed holds at rest, k_g z.
   double excess(const Model& M, const double* y) const {
     return -(M.k * (y[kX] + y[kSub]) + M.c * y[kV]) - k_g_ * y[kSub];

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "substrate/bed_yield.hpp"
 #include "substrate/ground_dynamics.hpp"
 
 namespace liftoff::detail {
@@ -72,6 +73,11 @@ class GranularFoot final : public GroundDynamics {
     // c (1/m + 1/m_f), faster than any swing, which Adams could only follow with tiny steps.
     const double inv = 1.0 / M.m + 1.0 / b.m_f;
     air_stiff_ = M.c * inv > std::sqrt(M.k * inv);
+    // lift_margin's floor: L's least value on a lift-off, at v* = c g (m + m_f) / (k m + c^2) on
+    // the line k s + c v = m_f g (once a case: the margin is a root function after the stop).
+    const double vs = M.c * M.g * (M.m + b.m_f) / (M.k * M.m + M.c * M.c);
+    const double ss = (weight_ - M.c * vs) / M.k;
+    lowest_liftoff_ = 0.5 * M.m * vs * vs + 0.5 * M.k * ss * ss + M.m * M.g * ss;
     // The foot rests at z0 = (m + m_f) g / k_g, where the bed carries the robot and the foot.
     const double z0 = b.rest_depth((M.m + b.m_f) * M.g);
     y[kX] = rest.x - z0;
@@ -106,7 +112,7 @@ class GranularFoot final : public GroundDynamics {
     intruding_ = y[kU] > 0.0 || yields(M, y, xa2);
   }
 
-  double rhs(const Model& M, const double* y, bool contact, bool work, double* ydot) const override {
+  double rhs(const Model&, const double* y, bool contact, bool work, double* ydot) const override {
     ydot[kX] = y[kV];
     const bool held = contact && !intruding_;
     const double fs = force(y, held);
@@ -114,7 +120,6 @@ class GranularFoot final : public GroundDynamics {
     ydot[kZ] = u;
     ydot[kU] = foot_accel(y, contact, fs, u);
     ydot[kW] = work ? fs * u : 0.0;  // the spring pushes the foot with F_s at its speed u
-    (void)M;
     return fs;
   }
   void roots(const Model&, const double* y, bool contact, double* g) const override {
@@ -146,13 +151,10 @@ class GranularFoot final : public GroundDynamics {
     // L = m v^2/2 + M u^2/2 + k s^2/2 + m g s (s = x + z) never grows unforced on the bed:
     // dL/dt = -c s'^2 - u (k_g z - (m + m_f) g) - (b_g + alpha/2 [below the cap]) u^3, with u >= 0
     // and z >= z0 = (m + m_f) g / k_g. A lift-off lies on u = 0, k s + c v >= m_f g, where L's
-    // least value is on the line k s + c v = m_f g, at v* = c g (m + m_f) / (k m + c^2).
+    // least value (start() computes it) is on the line k s + c v = m_f g.
     const double s = y[kX] + y[kZ], v = y[kV], u = intruding_ ? y[kU] : 0.0;
     const double mass = m_f_ + (intruding_ ? added(y[kZ]) : 0.0);
-    const double l = 0.5 * M.m * v * v + 0.5 * mass * u * u + 0.5 * M.k * s * s + M.m * M.g * s;
-    const double vs = M.c * M.g * (M.m + m_f_) / (M.k * M.m + M.c * M.c);
-    const double ss = (weight_ - M.c * vs) / M.k;
-    return l - (0.5 * M.m * vs * vs + 0.5 * M.k * ss * ss + M.m * M.g * ss);
+    return 0.5 * M.m * v * v + 0.5 * mass * u * u + 0.5 * M.k * s * s + M.m * M.g * s - lowest_liftoff_;
   }
   void place(Model& M, const double* y, bool contact, double a) const override {
     (void)a;
@@ -184,19 +186,14 @@ class GranularFoot final : public GroundDynamics {
     const double drag = (b_g_ + (capped_ ? 0.0 : alpha_)) * u * std::fabs(u);
     return (fs + weight_ - k_g_ * y[kZ] - drag) / (m_f_ + added(y[kZ]));
   }
-  // Whether a foot at rest on the bed starts to intrude: Q = N - k_g z > 0, or Q at 0 (to
-  // round-off) and rising a moment later (granular.cpp's yields(), with N in place of F_s).
+  // Whether a foot at rest on the bed starts to intrude (bed_yield.hpp's rule, with Q = N - k_g z).
   bool yields(const Model& M, const double* y, double xa2) const {
-    const double fs = force(y, true);
-    const double q = fs + weight_ - k_g_ * y[kZ];
-    if (std::fabs(q) > 1e-12 * (std::fabs(fs) + k_g_ * y[kZ])) return q > 0.0;
-    const double a = -M.ma_m * xa2 + fs / M.m - M.g;
-    const double delta = 1e-6 * 2.0 * M_PI / ground_rate(M);
-    return (-M.k * y[kV] - M.c * a) * delta - 0.5 * M.k * a * delta * delta > 0.0;
+    const double fs = force(y, true), hold = k_g_ * y[kZ];
+    return starts_to_intrude(M, fs + weight_ - hold, fs, hold, y[kV], xa2, ground_rate(M));
   }
 
   double k_ = 1.0, c_ = 0.0, k_g_ = 1.0, b_g_ = 1.0, m_f_ = 1.0, alpha_ = 0.0, cap_ = 0.0;
-  double weight_ = 0.0, scale_ = 1.0;
+  double weight_ = 0.0, scale_ = 1.0, lowest_liftoff_ = 0.0;
   bool air_ = false, intruding_ = false, capped_ = false, air_stiff_ = false;
   double floor_ = 0.0, deepest_ = 0.0;
 };
