@@ -135,6 +135,13 @@ void describe(const RobotParams& r, const Actuation& a, const SolverOptions& o) 
                o.max_events, o.time_after_stop, o.initial_state ? "" : "none:",
                o.initial_state ? o.initial_state->x : 0.0, o.initial_state ? o.initial_state->v : 0.0,
                int(o.trajectory), o.sample_interval);
+  if (const CompliantPlatform* p = r.substrate.compliant())
+    std::fprintf(stderr, "platform m_s=%.17g k_s=%.17g zeta_s=%s%.17g c_s=%s%.17g\n", p->m_s, p->k_s,
+                 p->zeta_s ? "" : "none:", p->zeta_s.value_or(0.0), p->c_s ? "" : "none:", p->c_s.value_or(0.0));
+  if (const GranularBed* b = r.substrate.granular())
+    std::fprintf(stderr, "bed k_g=%.17g b_g=%.17g m_f=%.17g alpha=%.17g m_add_max=%.17g\n", b->k_g, b->b_g, b->m_f,
+                 b->alpha, b->m_add_max);
+  if (!r.substrate.rigid()) std::fprintf(stderr, "nonstiff=%d\n", int(o.nonstiff));
 }
 
 void simulate_both(const RobotParams& robot, const Actuation& act, SolverOptions o) {
@@ -298,6 +305,7 @@ void simulate_on_substrate(FuzzedDataProvider& in, RobotParams robot, SolverOpti
   o.max_steps = std::min(o.max_steps, 5000L);
   // A trajectory of at most 1e5 rows, as for the waveforms (more is work, not a fault).
   if (o.trajectory && !((act.duration() + o.time_after_stop) / o.sample_interval < 1e5)) o.trajectory = false;
+  describe(robot, act, o);
   for (const Method m : {Method::cvode, Method::automatic, Method::exact}) {
     o.method = m;
     try {
