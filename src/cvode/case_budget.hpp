@@ -4,6 +4,8 @@
 
 #include <cvode/cvode.h>
 
+#include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -13,17 +15,61 @@
 
 namespace liftoff::detail {
 
-// CVODE's root search tells signs apart by products (g_lo * g_mid < 0), which can underflow to
-// 0: the search then never ends (SUNDIALS 6.4.1, met with a subnormal amplitude, where v at an
-// apex came out as 7e-315). Subnormal root values are raised to the smallest normal number,
-// with their sign, which every ordinary partner keeps apart from 0; a search that still does not
-// end within this many root evaluations without a step fails the step instead.
+// SUNDIALS 6.4.1's root searches (CVODE's and ARKODE's) tell signs apart by products
+// (g_lo * g_hi < 0), which underflow to 0 when both factors are small: the search then never
+// ends, or returns the same root again and again. Met with v = 7e-315 at an apex, and with a
+// platform's y_s' near 1e-162 at its extremes in the air. guard_roots raises every nonzero value
+// below sqrt(DBL_MIN) to it, with its sign, so that a product of two is a normal number; a search
+// that still does not end within this many root evaluations in one call of the integrator fails
+// the step instead.
 inline constexpr long kMaxRootSearch = 10000;
+
+/// The smallest magnitude guard_roots leaves a nonzero root value: sqrt(DBL_MIN).
+inline constexpr double kRootFloor = 1.4916681462400413e-154;
+
+/// Readies n root values for SUNDIALS (see kMaxRootSearch): false if one is not finite, which
+/// could make the search loop forever; 0 stays a root.
+inline bool guard_roots(double* g, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(g[i])) return false;
+    if (g[i] != 0.0 && std::fabs(g[i]) < kRootFloor) g[i] = std::copysign(kRootFloor, g[i]);
+  }
+  return true;
+}
 
 /// Why a case ends early: its status and message.
 struct CaseStop {
   Status status;
   std::string message;
+};
+
+// ARKODE's root search can return roots again and again without stepping: met in the air over a
+// platform whose extremes (y_s' = 0) had decayed to 1e-156 m, where it alternated between two
+// times 1e-14 s apart with no root flagged, and never took the next step (SUNDIALS 6.4.1). A
+// return that is not later than the one before it is a stall; this many in a row fail the case.
+inline constexpr int kMaxRootStalls = 100;
+
+/// Counts an integrator's returns (step ends and roots) that do not move time forward.
+class ReturnProgress {
+ public:
+  /// After a restart at t: the next return must pass t.
+  void restart(double t) { t_last_ = t, stalls_ = 0; }
+  /// After a return at t: the stop if kMaxRootStalls returns in a row did not pass t_last.
+  std::optional<CaseStop> after_return(double t) {
+    if (t > t_last_) {
+      t_last_ = t, stalls_ = 0;
+      return std::nullopt;
+    }
+    if (++stalls_ < kMaxRootStalls) return std::nullopt;
+    char when[32];
+    std::snprintf(when, sizeof when, "%.17g", t_last_);
+    return CaseStop{Status::solver_failure, "the integrator returned " + std::to_string(kMaxRootStalls) +
+                                                " times in a row without passing t = " + when + " s"};
+  }
+
+ private:
+  double t_last_ = 0.0;
+  int stalls_ = 0;
 };
 
 /// Before a step: the stop if the case used up max_events or max_steps (`steps_done` counted

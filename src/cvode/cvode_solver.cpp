@@ -78,12 +78,7 @@ int CvodeSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self) no
   g[kVelocity] = v;
   g[kPower] = p.running ? s.model_->p_def_rate(x, v, p, s.angle_) : kInactive;  // to_physical set it
   g[kEnergy] = p.ground && !p.running ? s.model_->energy(x, v) : kInactive;
-  // A NaN guard could make the root search loop forever: fail the step instead.
-  for (int i = 0; i < kRoots; ++i) {
-    if (!std::isfinite(g[i])) return -1;
-    if (g[i] != 0.0 && std::fabs(g[i]) < std::numeric_limits<double>::min())
-      g[i] = std::copysign(std::numeric_limits<double>::min(), g[i]);  // 0 stays a root
-  }
+  if (!guard_roots(g, kRoots)) return -1;  // a NaN guard: fail the step instead
   if (++s.root_calls_ > kMaxRootSearch) {
     s.root_search_cut_ = true;
     return -1;

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "substrate/ground_dynamics.hpp"
 
@@ -22,9 +23,18 @@ class Compliant final : public GroundDynamics {
   // Dormand-Prince at 10x the tolerances has about Adams' accuracy here and took 0.80-0.92 of its
   // time in four quiet bench runs on the paper grid (docs/arkode.md).
   bool explicit_rk_faster() const override { return true; }
-  // One extra root, y_s' = 0, only to catch the platform's extremes between steps.
+  // One extra root, y_s' = 0, only to catch the platform's extremes between steps (for z_max and
+  // platform_peak). Its value is y_s' over w times the oscillation's size hypot(y_s'/w, y_s), of
+  // O(1) magnitude: in a long flight the free platform's amplitude decays to 1e-160 m and below,
+  // where SUNDIALS' sign test by products underflows (case_budget.hpp), and at last y_s' comes out
+  // exactly 0 over whole steps, two roots "at and very near" each other. An oscillation smaller
+  // than DBL_EPSILON times the loaded depth m g / k_s (which z_max never falls below) has no
+  // extremes that could change either result but by rounding: the root is inactive (+1).
   int extra_roots() const override { return 1; }
-  void roots(const Model&, const double* y, bool, double* g) const override { g[0] = y[kSub + 1]; }
+  void roots(const Model&, const double* y, bool, double* g) const override {
+    const double u = y[kSub + 1], size = std::hypot(u / w_, y[kSub]);
+    g[0] = size > quiet_ ? u / (w_ * size) : 1.0;
+  }
   void directions(bool, int* dir) const override { dir[0] = 0; }
   bool on_root(const Model&, int, const double* y, bool, double) override {
     observe(y);
@@ -46,6 +56,8 @@ class Compliant final : public GroundDynamics {
     m_s_ = p.m_s;
     k_s_ = p.k_s;
     c_s_ = p.damping();
+    w_ = p.omega();
+    quiet_ = std::numeric_limits<double>::epsilon() * M.m * M.g / k_s_;
     // At rest the platform carries the robot's weight: y_s = -m g / k_s, the robot on top.
     const double ys = -M.m * M.g / k_s_;
     y[kX] = rest.x + ys;
@@ -131,6 +143,8 @@ class Compliant final : public GroundDynamics {
 
  private:
   double m_s_ = 1.0, k_s_ = 1.0, c_s_ = 0.0;
+  double w_ = 1.0;     // sqrt(k_s / m_s), the scale of y_s against y_s' in the extremes root
+  double quiet_ = 0.0; // the oscillation's size below which the platform has no extremes [m]
   double y0_ = 0.0, deepest_ = 0.0, peak_ = 0.0;
 };
 

@@ -119,7 +119,6 @@ double SubstrateSolver::derivatives(double t, const double* y, double* ydot) {
 
 int SubstrateSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept {
   auto& s = *static_cast<SubstrateSolver*>(self);
-  s.root_calls_ = 0;
   sunrealtype* dv = N_VGetArrayPointer(ydot);
   const sunrealtype* yv = N_VGetArrayPointer(y);
   if (s.phase_.ground || !s.free_flight_) {
@@ -199,11 +198,7 @@ int SubstrateSolver::roots(sunrealtype t, N_Vector y, sunrealtype* g, void* self
   g[kEnergy] = p.ground && !p.running ? dyn.lift_margin(M, yv) : kInactive;
   g[kGapRate] = dyn.gap_rate(M, yv, p.ground);
   dyn.roots(M, yv, p.ground, g + kOwnRoots);
-  for (int i = 0; i < s.it_->roots; ++i) {
-    if (!std::isfinite(g[i])) return -1;
-    if (g[i] != 0.0 && std::fabs(g[i]) < std::numeric_limits<double>::min())
-      g[i] = std::copysign(std::numeric_limits<double>::min(), g[i]);
-  }
+  if (!guard_roots(g, s.it_->roots)) return -1;
   if (++s.root_calls_ > kMaxRootSearch) {
     s.root_search_cut_ = true;
     return -1;
@@ -257,7 +252,6 @@ void SubstrateSolver::restart(double t) {
   }
   angle_.reset();
   stepper_.reinit(t, it_->y.get(), rhs);
-  root_calls_ = 0;
   // The substrate's cap (a fraction of the motion's fastest period, so that no contact or switch
   // is stepped over); in the air while the actuator runs, the waveform's guard interval too.
   double max_step = it_->dynamics->max_step(M, phase_.ground);
@@ -330,9 +324,11 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
     out.substrate_work = work_at_stop;
     done = true;
   };
+  ReturnProgress progress;
   const auto reinit = [&](double t) {
     harvest_stats(out.stats);
     restart(t);
+    progress.restart(t);
     ++out.stats.restarts;
   };
   double t = 0.0, t_done = 0.0;
@@ -353,10 +349,17 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
     stepper_.set_max_num_steps(left);
     const double tstop = phase_.running ? piece_end() : t_limit_;
     const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
+    // Each call takes at most one step and one root search: the root budget is per call (ERK's
+    // dense output evaluates the right-hand side inside a search, so rhs() cannot reset it).
+    root_calls_ = 0;
     const int flag = stepper_.step(tout, it_->y.get(), &t);
     if (flag < 0) {
       const CaseStop stop = failed_step(flag, stepper_.flag_name(flag), root_search_cut_, error_, options_);
       finish(stop.status, t, stop.message);
+      break;
+    }
+    if (const auto stop = progress.after_return(t)) {
+      finish(stop->status, t, stop->message);
       break;
     }
     int info[kOwnRoots + kMaxExtraRoots] = {};

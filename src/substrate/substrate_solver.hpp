@@ -98,8 +98,8 @@ class SubstrateSolver {
   std::size_t stop_ = 0;
   std::string error_;
   mutable ForcingAngle angle_;
-  long root_calls_ = 0;
-  bool root_search_cut_ = false;
+  long root_calls_ = 0;            // root evaluations in the current call of the integrator (one search)
+  bool root_search_cut_ = false;   // a root search ran past kMaxRootSearch and failed the step
 };
 
 }  // namespace liftoff::detail

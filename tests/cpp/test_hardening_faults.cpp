@@ -164,11 +164,10 @@ struct OverflowRow {
 };
 
 std::vector<OverflowRow> overflow_table() {
-  RobotParams heavy_gravity, huge_mass, stiff;
+  RobotParams heavy_gravity, huge_mass;
   heavy_gravity.g = 1e300;  // m g x overflows once integrating: inf in the root functions
   huge_mass.m_a = 1e300;
   huge_mass.m_p = 1e-300;
-  stiff.k = 1e300;
   SolverOptions crushed;
   crushed.method = liftoff::Method::cvode;  // these tests were written for CVODE, the default before auto
   crushed.initial_state = State{-1e305, 0.0};  // k x overflows: the first right-hand side is inf
@@ -180,7 +179,6 @@ std::vector<OverflowRow> overflow_table() {
       {"A = 1e300 at 1 mHz", {}, test::drive(1e-3, 0.3, 1e300, 1e-3), {}, "CV_RTFUNC_FAIL"},
       {"g = 1e300", heavy_gravity, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL"},
       {"m_a = 1e300", huge_mass, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL"},
-      {"k = 1e300", stiff, test::drive(8.0, 1.0), {}, "CV_RTFUNC_FAIL"},
       {"initial x = -1e305", {}, test::drive(8.0, 1.0), crushed, "CV_FIRST_RHSFUNC_ERR"},
       {"initial v = -1e300", {}, test::drive(8.0, 1.0), flung, "CV_RTFUNC_FAIL"},
   };
@@ -217,6 +215,29 @@ TEST_CASE("faults: non-finite right-hand sides and root functions end with a sta
     CHECK_THAT(r.message, Catch::StartsWith(std::string(row.cvode_flag) + ": "));
     CHECK(r.stats.steps <= kOverflowSteps);
   }
+}
+
+// k = 1e300 leaves the robot's rest compression m g / k = 3e-300 m as the contact root's value,
+// whose sign products with its partners underflowed in CVODE's root search until guard_roots
+// raised small root values to sqrt(DBL_MIN) (the case failed with CV_RTFUNC_FAIL at its
+// touchdown). CVODE now reaches the stiff spring's limit, which k = 1e100 already shows; the
+// exact method's Taylor bounds overflow at t = 0 and end the case with a status.
+TEST_CASE("a spring of k = 1e300 reaches the stiff limit on CVODE, and the exact method fails with a status",
+          "[hardening][faults]") {
+  RobotParams stiff, stiffer;
+  stiff.k = 1e100;
+  stiffer.k = 1e300;
+  const Actuation act = test::drive(8.0, 1.0);
+  const JumpResult limit = simulate(stiff, act, with_method(Method::cvode, {}));
+  const JumpResult cvode = run_bounded(OverflowRow{"k = 1e300", stiffer, act, {}, ""}, Method::cvode);
+  REQUIRE(limit.status == Status::ok);
+  CHECK(cvode.status == Status::ok);
+  CHECK(cvode.n_flights == limit.n_flights);
+  CHECK(cvode.h_max == Approx(limit.h_max).epsilon(1e-9));
+  CHECK(cvode.t_end == Approx(limit.t_end).epsilon(1e-9));
+  const JumpResult exact = run_bounded(OverflowRow{"k = 1e300", stiffer, act, {}, ""}, Method::exact);
+  CHECK(exact.status == Status::solver_failure);
+  CHECK_THAT(exact.message, Catch::StartsWith("non-finite value: "));
 }
 
 // These hung in the exact solver's peak-power refinement between b78a323 and cf2eef3 (NaN/inf
@@ -273,6 +294,36 @@ TEST_CASE("a subnormal amplitude at an apex ends in bounded time", "[hardening][
   CHECK(exact.status == Status::ok);
   CHECK(cvode.n_flights == exact.n_flights);
   CHECK(cvode.events.size() == exact.events.size());
+}
+
+// The fuzzer's input that hung the substrate solver: a 36 mg platform, left ringing at 1e-156 m in
+// the air, where SUNDIALS' sign products of its extremes root underflowed; ARKODE then returned
+// the same two times 1e-14 s apart forever (Adams failed its root search). Now the extremes root
+// is of O(1) size and the flight runs on to max_steps, on every non-stiff integrator.
+TEST_CASE("a platform ringing at 1e-156 m in the air ends at max_steps, not in a loop", "[hardening][faults][substrate]") {
+  RobotParams robot;
+  robot.m_a = 5.896445737027118e-306;
+  robot.zeta = 0.01;
+  CompliantPlatform platform;
+  platform.m_s = 3.5949707031249998e-05;
+  platform.k_s = 5800.0;
+  robot.substrate = platform;
+  SolverOptions options;
+  options.rtol = 0.00032768;
+  options.atol = 3.2768e-06;
+  options.max_steps = 5000;
+  options.max_events = 1437;
+  options.time_after_stop = 32768.0;
+  options.initial_state = State{-32.768000000000001, 3276.8000000000002};
+  const Actuation act = test::drive(11.0, 1.0);
+  for (const NonstiffScheme scheme : {NonstiffScheme::erk_dormand_prince, NonstiffScheme::cvode_adams}) {
+    options.nonstiff = scheme;
+    INFO("non-stiff scheme " << int(scheme));
+    const JumpResult r = run_bounded(OverflowRow{"ringing platform", robot, act, options, ""}, Method::cvode);
+    CHECK(r.status == Status::step_limit);
+    CHECK(r.stats.steps == 5000);
+    CHECK(r.n_flights == 1);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -383,6 +383,31 @@ TEST_CASE("a bed too soft to hold the robot ends with a status, not a hang", "[s
   }
 }
 
+// A lift-off at 300 m/s: a flight of 221 s over a platform that rings down to nothing (its
+// amplitude reaches 1e-310 m, subnormal, and then 0). The rod flies ballistic after T, so its apex
+// and its touchdown on the platform, back at rest at 0, are closed forms of its state at T.
+TEST_CASE("a flight long enough for the platform to ring down ends at the ballistic touchdown",
+          "[substrate][compliant][hardening]") {
+  RobotParams robot = on(platform(1.178, 5800.0, 0.05));
+  SolverOptions o = tight();
+  o.time_after_stop = 1e4;
+  o.max_steps = 100000;
+  o.initial_state = State{-1e-3, 300.0};
+  for (const NonstiffScheme scheme : {NonstiffScheme::erk_dormand_prince, NonstiffScheme::cvode_adams}) {
+    o.nonstiff = scheme;
+    const JumpResult res = simulate(robot, drive(11.0, 1.0), o);
+    INFO("non-stiff scheme " << int(scheme) << ": " << to_string(res.status) << " " << res.message);
+    REQUIRE(res.status == Status::ok);
+    REQUIRE(res.n_flights == 1);
+    const auto stop = std::find_if(res.events.begin(), res.events.end(),
+                                   [](const Event& e) { return e.kind == EventKind::actuator_stop; });
+    REQUIRE(stop != res.events.end());
+    const double x = stop->after.x, v = stop->after.v, g = robot.g;
+    CHECK(res.h_max == Approx(x + v * v / (2.0 * g)).epsilon(1e-10));
+    CHECK(res.t_end == Approx(stop->t + (v + std::sqrt(v * v + 2.0 * g * x)) / g).epsilon(1e-10));
+  }
+}
+
 TEST_CASE("substrates: auto runs CVODE, exact refuses, batches and sweeps carry them", "[substrate]") {
   const RobotParams r = on(GranularBed{});
   SolverOptions o;
