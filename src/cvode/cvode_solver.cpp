@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "cvode/case_budget.hpp"
 #include "simulate/recorder.hpp"

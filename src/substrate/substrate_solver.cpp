@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "cvode/case_budget.hpp"
 #include "simulate/recorder.hpp"
