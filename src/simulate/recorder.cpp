@@ -25,40 +25,23 @@ Recorder::Recorder(const Model& model, const SolverOptions& options, JumpResult&
 }
 
 void Recorder::sample(double t, State s, Phase p, int piece) {
-  if (model_.wave) return sample_wave(t, s, p, piece);
-  Trajectory& tr = out_.trajectory;
-  const double xa_dot = model_.xa_dot(t, p.running);
-  tr.t.push_back(t);
-  tr.x.push_back(s.x);
-  tr.v.push_back(s.v);
-  tr.x_a.push_back(model_.xa(t, p.running));
-  tr.xa_dot.push_back(xa_dot);
-  tr.xA_dot.push_back(s.v + xa_dot);
-  tr.p_def.push_back(model_.p_def_com(t, p.running));
-  tr.p_def_lab.push_back(model_.p_def(t, s.x, s.v, p));
-  tr.p_ext.push_back(model_.p_ext(t, s.x, s.v, p));
-  const Derivatives d{0.0, xa_dot, model_.xa_ddot(t, p.running), 0.0};
-  const double f = motor_force(s, p, d);
-  tr.f_motor.push_back(f);
-  tr.p_motor.push_back(f * xa_dot);
-  tr.on_ground.push_back(p.ground ? 1 : 0);
-  if (model_.substrate) {  // the substrate solver keeps the model's substrate state at t
-    tr.substrate_x.push_back(model_.sub_x);
-    tr.substrate_v.push_back(model_.sub_v);
-  }
-  ++next_sample_;
-}
-
-double Recorder::motor_force(State s, Phase p, const Derivatives& d) const {
-  const double xa2 = p.running ? d.a : 0.0;
-  return model_.m_a * (model_.accel_of(s.x, s.v, p, xa2) + xa2 + model_.g);
-}
-
-void Recorder::sample_wave(double t, State s, Phase p, int piece) {
-  // A general waveform's row from its derivatives on the given piece (at a breakpoint the event's
-  // two rows take the two pieces' limits), or on the piece holding t.
+  // The actuator's derivatives at t and the powers from them: the sine's closed forms, or a
+  // general waveform's on the given piece (at a breakpoint the event's two rows take the two
+  // pieces' limits), or on the piece holding t.
   const Model& M = model_;
-  const Derivatives d = !p.running ? M.wave_at(t, false) : M.wave->at(t, piece >= 0 ? piece : M.wave->piece_at(t));
+  Derivatives d;
+  double p_def, p_def_lab, p_ext;
+  if (M.wave) {
+    d = !p.running ? M.wave_at(t, false) : M.wave->at(t, piece >= 0 ? piece : M.wave->piece_at(t));
+    p_def = M.m_a * M.m_p / M.m * d.v * d.a;
+    p_def_lab = M.p_def_of(s.x, s.v, p, d);
+    p_ext = M.f_ext(s.x, s.v, p.ground) * (s.v + M.ma_m * d.v);
+  } else {
+    d = Derivatives{M.xa(t, p.running), M.xa_dot(t, p.running), M.xa_ddot(t, p.running), 0.0};
+    p_def = M.p_def_com(t, p.running);
+    p_def_lab = M.p_def(t, s.x, s.v, p);
+    p_ext = M.p_ext(t, s.x, s.v, p);
+  }
   Trajectory& tr = out_.trajectory;
   tr.t.push_back(t);
   tr.x.push_back(s.x);
@@ -66,18 +49,23 @@ void Recorder::sample_wave(double t, State s, Phase p, int piece) {
   tr.x_a.push_back(d.x);
   tr.xa_dot.push_back(d.v);
   tr.xA_dot.push_back(s.v + d.v);
-  tr.p_def.push_back(M.m_a * M.m_p / M.m * d.v * d.a);
-  tr.p_def_lab.push_back(M.p_def_of(s.x, s.v, p, d));
-  tr.p_ext.push_back(M.f_ext(s.x, s.v, p.ground) * (s.v + M.ma_m * d.v));
+  tr.p_def.push_back(p_def);
+  tr.p_def_lab.push_back(p_def_lab);
+  tr.p_ext.push_back(p_ext);
   const double f = motor_force(s, p, d);
   tr.f_motor.push_back(f);
   tr.p_motor.push_back(f * d.v);
   tr.on_ground.push_back(p.ground ? 1 : 0);
-  if (model_.substrate) {  // the substrate solver keeps the model's substrate state at t
-    tr.substrate_x.push_back(model_.sub_x);
-    tr.substrate_v.push_back(model_.sub_v);
+  if (M.substrate) {  // the substrate solver keeps the model's substrate state at t
+    tr.substrate_x.push_back(M.sub_x);
+    tr.substrate_v.push_back(M.sub_v);
   }
   ++next_sample_;
+}
+
+double Recorder::motor_force(State s, Phase p, const Derivatives& d) const {
+  const double xa2 = p.running ? d.a : 0.0;
+  return model_.m_a * (model_.accel_of(s.x, s.v, p, xa2) + xa2 + model_.g);
 }
 
 void Recorder::add_event(EventKind kind, double t, State before, Phase pb, State after, Phase pa) {

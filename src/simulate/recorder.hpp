@@ -88,7 +88,6 @@ class Recorder {
   // general waveform's x_a on the given pieces (negative: the piece holding t).
   void event_rows(double t, State before, Phase pb, State after, Phase pa, int piece_before = -1,
                   int piece_after = -1);
-  void sample_wave(double t, State s, Phase p, int piece);
   void open_flight(double t, State s);
   void summarise();
 
