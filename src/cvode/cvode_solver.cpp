@@ -251,8 +251,9 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
   double t = 0.0;
   // Each call takes one step (CV_ONE_STEP), so that the motor's quadrature and the trajectory's
   // samples read that step's interpolant: every return covers [t_done, t] within one step. The
-  // steps, roots and states are those of CV_NORMAL with tout = tstop (its tout is used only by
-  // the first call after a restart, for the initial step's estimate, and is passed the same).
+  // steps, roots and states are those of CV_NORMAL with tout = tstop: tout is used only by the
+  // first call after a restart, for the initial step's estimate, and is tstop whether rows are
+  // recorded or not (the next sample time there made a recorded jump differ from an unrecorded one).
   double t_done = 0.0;  // the motor and the samples are complete up to here
   const auto last_piece = [&] { return M.wave ? stops_[stop_].piece - 1 : 0; };
   const auto account = [&](double te) {
@@ -274,8 +275,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       break;
     }
     const double tstop = phase_.running ? piece_end() : t_limit_;
-    const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
-    const int flag = CVode(mem_.get(), tout, y_.get(), &t, CV_ONE_STEP);
+    const int flag = CVode(mem_.get(), tstop, y_.get(), &t, CV_ONE_STEP);
     if (flag < 0) {
       const CaseStop stop = failed_step(flag, root_search_cut_, error_, options_);
       finish(stop.status, t, stop.message);

@@ -347,11 +347,11 @@ void SubstrateSolver::run(const Model& model, JumpResult& out) {
     }
     stepper_.set_max_num_steps(left);
     const double tstop = phase_.running ? piece_end() : t_limit_;
-    const double tout = rec.sampling() ? std::min(rec.next_sample_time(), tstop) : tstop;
     // Each call takes at most one step and one root search: the root budget is per call (ERK's
     // dense output evaluates the right-hand side inside a search, so rhs() cannot reset it).
+    // tout is tstop, as in the rigid loop: the samples are read off each step's interpolant.
     root_calls_ = 0;
-    const int flag = stepper_.step(tout, it_->y.get(), &t);
+    const int flag = stepper_.step(tstop, it_->y.get(), &t);
     if (flag < 0) {
       const CaseStop stop = failed_step(flag, stepper_.flag_name(flag), root_search_cut_, error_, options_);
       finish(stop.status, t, stop.message);

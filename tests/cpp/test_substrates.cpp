@@ -408,6 +408,33 @@ TEST_CASE("a flight long enough for the platform to ring down ends at the ballis
   }
 }
 
+// The integrators are called with the stop time as tout whether rows are recorded or not: when
+// it was the next sample time, CVODE's and ARKODE's first step after each restart read it, and a
+// recorded jump differed from the same jump unrecorded by up to 4e-6 of h_max (the bed).
+TEST_CASE("recording a trajectory does not change the jump, on any ground", "[substrate][trajectory]") {
+  GranularBed heavy;
+  heavy.m_f = 0.02;
+  const RobotParams grounds[] = {RobotParams{}, on(platform(1.178, 5800.0, 0.05)), on(bed(2000.0)), on(heavy)};
+  for (const RobotParams& robot : grounds) {
+    for (const Actuation& act : {single_jump(robot), stutter_jump(robot), drive(23.0, 4.0)}) {
+      SolverOptions plain;
+      plain.method = liftoff::Method::cvode;
+      SolverOptions rows = plain;
+      rows.trajectory = true;
+      rows.sample_interval = 1e-4;
+      const JumpResult a = simulate(robot, act, plain), b = simulate(robot, act, rows);
+      INFO(robot.substrate.name() << " at f = " << act.frequency);
+      CHECK(b.trajectory.t.size() > 100);
+      CHECK(a.h_max == b.h_max);
+      CHECK(a.t_end == b.t_end);
+      CHECK(a.z_max == b.z_max);
+      CHECK(a.positive_work == b.positive_work);
+      CHECK(a.stats.steps == b.stats.steps);
+      CHECK(a.events.size() == b.events.size());
+    }
+  }
+}
+
 TEST_CASE("substrates: auto runs CVODE, exact refuses, batches and sweeps carry them", "[substrate]") {
   const RobotParams r = on(GranularBed{});
   SolverOptions o;

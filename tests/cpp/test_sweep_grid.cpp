@@ -206,8 +206,7 @@ TEST_CASE("results take under 160 bytes per case", "[sweep][memory]") {
 
 TEST_CASE("a sweep records no trajectories: SolverOptions::trajectory changes nothing in it", "[sweep]") {
   // A sweep keeps summaries only; a trajectory asked for would be recorded and dropped (a fuzzer's
-  // batch at a 1e-8 s interval took 70 s doing so). CVODE's first step after each restart reads
-  // the next sample time when rows are recorded, so the rows equal bit for bit only if none are.
+  // batch at a 1e-8 s interval took 70 s doing so).
   Grid grid;
   grid.frequency = {6.0, 11.0, 19.0};
   grid.phase = {0.0, 1.6, 4.7};
