@@ -5,7 +5,9 @@ The page itself is driven in a real browser in test_explore_browser.py.
 
 from __future__ import annotations
 
+import argparse
 import io
+import json
 import math
 import os
 import queue
@@ -18,6 +20,7 @@ import threading
 import time
 import urllib.request
 
+import dash
 import numpy as np
 import pandas as pd
 import pytest
@@ -337,3 +340,115 @@ def test_an_unexpected_error_is_one_line_on_the_page_and_a_traceback_in_the_log(
     assert answer[5] == "Internal error (RuntimeError): the map was not updated; the server's log has the details."
     assert all(a is app_module.no_update for a in answer[:5])  # the map keeps its last state
     assert "Traceback" in caplog.text and "boom" in caplog.text
+
+
+PLATFORM = "compliant:m_s=1.178,k_s=5800"  # a platform as heavy and as stiff as the robot
+
+
+def test_the_ground_takes_the_command_lines_substrate_text():
+    parsed = compute.parse(defaults(substrate=f"  {PLATFORM} ", method="cvode"))
+    assert parsed.errors == {}
+    s = parsed.settings
+    assert s.substrate == PLATFORM and s.on_substrate()
+    assert s.make_substrate() == cli.substrate_spec(PLATFORM) == liftoff.Substrate.compliant(m_s=1.178, k_s=5800.0)
+    assert s.make_robot().substrate == s.make_substrate()
+    assert compute.default_values()["substrate"] == "rigid"
+    assert not compute.parse(compute.default_values()).settings.on_substrate()
+
+
+@pytest.mark.parametrize("text", ["sand", "compliant:m_s=1.178", "compliant:m_s=-1,k_s=5800", "granular:k_g=x", ""])
+def test_a_bad_ground_gets_the_parsers_own_message(text):
+    parsed = compute.parse(defaults(substrate=text, method="cvode"))
+    assert parsed.settings is None
+    with pytest.raises(argparse.ArgumentTypeError) as parser:
+        cli.substrate_spec(text)
+    assert parsed.errors == {"substrate": str(parser.value)}
+    assert "substrate" in MESSAGE_TARGETS
+
+
+def test_a_second_restitution_on_the_ground_gets_the_apis_message():
+    parsed = compute.parse(defaults(substrate="rigid:e=0.5"))  # the e box says 0.8
+    with pytest.raises(ValueError) as api:
+        liftoff.Robot(e=0.8, substrate=liftoff.Substrate.rigid(e=0.5))
+    assert parsed.errors == {"substrate": str(api.value)}
+    agreed = compute.parse(defaults(substrate="rigid:e=0.5", e="0.5")).settings  # rigid: exact still works
+    assert agreed.method == "exact" and agreed.make_robot().e == 0.5
+
+
+@pytest.mark.parametrize("text", [PLATFORM, "granular", "granular:m_f=0.05"])
+def test_exact_on_a_substrate_is_one_message_on_the_method(text):
+    parsed = compute.parse(defaults(substrate=text))
+    kind = text.partition(":")[0]
+    assert parsed.settings is None
+    assert parsed.errors == {"method": f"method = exact: the exact method has no closed forms on a {kind} "
+                                       "substrate; use cvode"}
+
+
+def test_the_map_on_a_platform_is_liftoff_sweep_on_it():
+    s = compute.parse(defaults(substrate=PLATFORM, method="cvode", frequency_count="4", phase_count="3")).settings
+    data = compute.compute_map(s)
+    platform = liftoff.Substrate.compliant(m_s=1.178, k_s=5800.0)
+    expected = liftoff.sweep(s.frequency, s.phase, robot=liftoff.Robot(), substrate=platform, method="cvode",
+                             progress=False)
+    pd.testing.assert_frame_equal(data.frame, expected)
+    np.testing.assert_array_equal(data.height_mm, expected["h_max"].to_numpy().reshape(4, 3).T * 1e3)
+    rigid = liftoff.sweep(s.frequency, s.phase, method="cvode", progress=False)
+    assert not np.array_equal(expected["h_max"].to_numpy(), rigid["h_max"].to_numpy())  # the platform matters
+
+
+def test_the_case_on_a_platform_is_liftoff_simulate_on_it():
+    s = compute.parse(defaults(substrate=PLATFORM, method="cvode")).settings
+    case = compute.case_data(s, 10.0, 1.0)
+    one = liftoff.simulate(10.0, 1.0, method="cvode", trajectory=True,
+                           robot=liftoff.Robot(substrate=liftoff.Substrate.compliant(m_s=1.178, k_s=5800.0)))
+    shown = {attribute: value for attribute, _, _, value, _ in case.numbers}
+    assert shown["h_max"] == one.h_max and shown["z_max"] == one.z_max > 0
+    pd.testing.assert_frame_equal(case.trajectory, one.trajectory.to_pandas())
+    assert "y_s" in case.trajectory.columns
+    rigid = compute.case_data(compute.parse(compute.default_values()).settings, 10.0, 1.0)
+    assert "z_max" not in {attribute for attribute, *_ in rigid.numbers}  # always 0 on rigid ground
+
+
+def test_the_command_on_a_platform_reproduces_the_map(tmp_path):
+    s = compute.parse(defaults(substrate=PLATFORM, method="cvode", frequency_count="4", phase_count="3")).settings
+    command = compute.sweep_command(s, out=str(tmp_path / "map.csv"))
+    assert f" --substrate {PLATFORM} --method cvode " in command
+    assert "--substrate" not in compute.sweep_command(compute.parse(compute.default_values()).settings)
+    assert cli.main(shlex.split(command)[1:] + ["--quiet"]) == 0
+    written = pd.read_csv(tmp_path / "map.csv", index_col="case")
+    shown = pd.read_csv(io.BytesIO(compute.table_bytes(compute.compute_map(s).frame, "csv")), index_col="case")
+    pd.testing.assert_frame_equal(written, shown)
+
+
+def test_the_python_snippet_reproduces_a_map_on_a_substrate():
+    s = compute.parse(defaults(substrate="granular:m_f=0.05,e=0.6", e="0.6", method="cvode", frequency_count="4",
+                               phase_count="3")).settings
+    snippet = compute.python_snippet(s)
+    assert "substrate=liftoff.Substrate.granular(" in snippet and "e=0.6)" in snippet
+    scope: dict = {}
+    exec(snippet, scope)
+    pd.testing.assert_frame_equal(scope["df"], compute.compute_map(s).frame)
+    # The robot keeps the contact's e as its own; its substrate carries none.
+    assert scope["robot"].substrate == cli.substrate_spec("granular:m_f=0.05") and scope["robot"].e == 0.6
+
+
+def test_the_store_keeps_the_ground():
+    s = compute.parse(defaults(substrate=PLATFORM, method="cvode", frequency_count="4", phase_count="3")).settings
+    again = compute.Settings.from_store(json.loads(json.dumps(s.to_store())))  # through JSON, as a dcc.Store
+    assert again.substrate == PLATFORM and again.make_substrate() == s.make_substrate()
+    assert again.robot == s.robot and repr(again.make_robot()) == repr(s.make_robot())  # Robot has no ==
+    np.testing.assert_array_equal(again.frequency, s.frequency)
+    assert compute.sweep_command(again) == compute.sweep_command(s)
+
+
+def test_the_page_shows_the_ground_message_and_keeps_the_map():
+    update = _callback(create_app(), "map.figure")
+    values = defaults(substrate="granular")  # the method is still exact
+    answer = update(*[values[i] for i in INPUT_IDS], None)
+    messages = dict(zip(MESSAGE_TARGETS, answer[6:]))
+    assert messages["method"].startswith("method = exact: the exact method has no closed forms on a granular")
+    assert all(a is dash.no_update for a in answer[:5])
+    values = defaults(substrate=PLATFORM, method="cvode", frequency_count="4", phase_count="3")
+    answer = update(*[values[i] for i in INPUT_IDS], None)
+    assert answer[6:] == [""] * len(MESSAGE_TARGETS)
+    assert f"--substrate {PLATFORM}" in answer[3]  # the command shown on the page

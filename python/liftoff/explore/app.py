@@ -41,11 +41,11 @@ __all__ = ["create_app", "MESSAGE_TARGETS"]
 
 log = logging.getLogger("liftoff.explore")
 
-#: Controls that can carry a message, by id: each knob, each map axis, the method.
-MESSAGE_TARGETS = tuple(k.name for k in KNOBS) + tuple(r.name for r in RANGES) + ("method",)
+#: Controls that can carry a message, by id: each knob, each map axis, the ground, the method.
+MESSAGE_TARGETS = tuple(k.name for k in KNOBS) + tuple(r.name for r in RANGES) + ("substrate", "method")
 #: The text inputs the server reads, by id, in callback order.
 INPUT_IDS = tuple(k.name for k in KNOBS) + tuple(
-    f"{r.name}_{part}" for r in RANGES for part in ("start", "stop", "count")) + ("method",)
+    f"{r.name}_{part}" for r in RANGES for part in ("start", "stop", "count")) + ("substrate", "method")
 ASSETS = Path(__file__).with_name("assets")
 
 _SYNC_JS = """
@@ -127,6 +127,21 @@ def _range_row(axis: Range) -> html.Div:
     ])
 
 
+def _ground_row() -> html.Div:
+    """The ground: a text box in ``liftoff sweep --substrate``'s syntax, with its message."""
+    # debounce: the map follows on Enter or leaving the box, not each key of a long spec (a
+    # substrate map runs cvode, and a half-typed spec like k_s=5 would be a valid, slow one).
+    return html.Div(className="knob", children=[
+        html.Div(className="knob-line", children=[
+            html.Label("ground", htmlFor="substrate", className="knob-label ground-label",
+                       title="what the robot stands on, as liftoff sweep --substrate takes it"),
+            dcc.Input(id="substrate", type="text", value="rigid", debounce=True, spellCheck=False,
+                      className="substrate-input"),
+        ]),
+        _message("substrate"),
+    ])
+
+
 def _section(title: str, *children: Any, note: Optional[str] = None) -> html.Section:
     parts = [html.H2(title)]
     if note:
@@ -141,7 +156,9 @@ def _layout() -> html.Div:
         _section("Drive", *drive, note="x_a = A sin(2π f t + φ) for N cycles, from rest."),
         _section("Map", *[_range_row(r) for r in RANGES],
                  note="Numbers as in liftoff sweep: 0.004, 3*pi/2, 0.72*f0 (f0 of the paper's robot)."),
-        _section("Robot", *robot, note="The paper's robot; drag a slider or type a value."),
+        _section("Robot", *robot, _ground_row(),
+                 note="The paper's robot; drag a slider or type a value. Ground (Enter to apply): rigid, "
+                      "compliant:m_s=1.178,k_s=5800 or granular[:m_f=0.05], as liftoff sweep --substrate."),
         _section("Method", dcc.RadioItems(id="method", options=[
             {"label": " exact (closed form)", "value": "exact"},
             {"label": " cvode (SUNDIALS)", "value": "cvode"}], value="exact", inline=True), _message("method"),

@@ -2,8 +2,10 @@
 
 The page's controls arrive as text (so a bad value can be typed and reported). They are parsed
 with the command line's own number syntax (``0.004``, ``3*pi/2``, ``0.72*f0``) and checked by the
-API itself: ``liftoff.Robot`` for the robot, ``liftoff.sweep`` for the drive and the grid. An
-error is reported as text for the control it names, never raised to the page.
+API itself: ``liftoff.Robot`` for the robot, ``liftoff.sweep`` for the drive and the grid. The
+ground is the command line's ``--substrate`` text (``rigid``, ``compliant:m_s=1.178,k_s=5800``,
+``granular:m_f=0.05``), parsed by ``liftoff.cli.substrate_spec``. An error is reported as text for
+the control it names, never raised to the page.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import pandas as pd
 
 from .. import _core
 from ..analysis import MODES, best_per_phase, mode_codes
-from ..cli import number
+from ..cli import number, substrate_spec
 from ..plots import _deepest_cell
 from ..sweep import sweep
 
@@ -110,6 +112,7 @@ def default_values() -> dict[str, str]:
     for r in RANGES:
         values.update({f"{r.name}_start": r.start, f"{r.name}_stop": r.stop, f"{r.name}_count": r.count})
     values["method"] = "exact"
+    values["substrate"] = "rigid"
     return values
 
 
@@ -124,21 +127,32 @@ class Settings:
     cycles: float
     method: str
     texts: dict[str, str] = field(default_factory=dict)  # the range texts, for the command line
+    substrate: str = "rigid"  # the ground as --substrate text (kept as typed, for the command line)
+
+    def make_substrate(self) -> Any:
+        """The ground as a liftoff.Substrate, parsed from its text as ``--substrate`` parses it."""
+        return substrate_spec(self.substrate)
+
+    def on_substrate(self) -> bool:
+        """True unless the ground is plain rigid ground (``rigid`` without its own e)."""
+        return self.make_substrate() != _core.Substrate.rigid()
 
     def make_robot(self) -> Any:
-        return _core.Robot(**self.robot)
+        """The robot of the knobs standing on the ground."""
+        return _core.Robot(**self.robot, substrate=self.make_substrate())
 
     def to_store(self) -> dict[str, Any]:
         """A JSON form (for a dcc.Store); from_store() rebuilds the same arrays from the same texts."""
         return {"robot": self.robot, "amplitude": self.amplitude, "cycles": self.cycles, "method": self.method,
-                "texts": self.texts}
+                "texts": self.texts, "substrate": self.substrate}
 
     @classmethod
     def from_store(cls, data: dict[str, Any]) -> "Settings":
         texts = data["texts"]
         return cls(robot=dict(data["robot"]), frequency=_linspace(texts, "frequency"),
                    phase=_linspace(texts, "phase"), amplitude=float(data["amplitude"]),
-                   cycles=float(data["cycles"]), method=data["method"], texts=dict(texts))
+                   cycles=float(data["cycles"]), method=data["method"], texts=dict(texts),
+                   substrate=data["substrate"])
 
     def is_paper_robot(self) -> bool:
         paper = _core.Robot()
@@ -196,13 +210,36 @@ def _target(message: str) -> str:
     return _API_TARGET.get(name, "page")
 
 
+def _substrate_errors(text: str, method: str, e: Optional[float]) -> dict[str, str]:
+    """The ground's messages: its text's (substrate_spec's own), its e against the robot's, exact on it."""
+    try:
+        ground = substrate_spec(text)
+    except argparse.ArgumentTypeError as error:
+        return {"substrate": str(error)}
+    errors = {}
+    if e is not None:
+        try:  # a substrate's e= and the e box both give the restitution: the API refuses two values
+            _core.Robot(e=e, substrate=ground)
+        except ValueError as error:
+            errors["substrate"] = str(error).splitlines()[0]
+    if method == "exact" and ground.kind != "rigid":
+        # A message, not a silent switch to cvode: the user picks the method (and its cost).
+        errors["method"] = (f"method = exact: the exact method has no closed forms on a {ground.kind} substrate; "
+                            "use cvode")
+    return errors
+
+
 def parse(values: dict[str, Any]) -> Parsed:
     """Checks every control (by id, as text) and returns the settings or a message per bad control.
 
     The numbers are the command line's (cli.number); the robot is checked one parameter at a time
     by liftoff.Robot, so each bad box gets the API's own message; the axes must be non-empty
-    ranges of 2 to MAX_POINTS values. The drive and the grid's values are checked by liftoff.sweep
-    when the map is computed (compute_map), through the same messages.
+    ranges of 2 to MAX_POINTS values. The ground (id ``substrate``) is ``liftoff sweep
+    --substrate``'s text, parsed by cli.substrate_spec, whose message a bad one gets. The exact
+    method has no closed forms on a compliant or granular substrate: the page then puts a message
+    on ``method`` (use cvode) rather than switching methods behind the user's back. The drive and
+    the grid's values are checked by liftoff.sweep when the map is computed (compute_map),
+    through the same messages.
     """
     errors: dict[str, str] = {}
     numbers: dict[str, float] = {}
@@ -235,15 +272,20 @@ def parse(values: dict[str, Any]) -> Parsed:
     method = _text(values.get("method"))
     if method not in METHODS:
         errors["method"] = f"method = {method!r}: use one of {', '.join(METHODS)}"
+    substrate = _text(values.get("substrate"))
+    e = numbers.get("e") if "e" not in errors else None  # a bad e has its own message already
+    for target, message in _substrate_errors(substrate, method, e).items():
+        errors.setdefault(target, message)
     if errors:
         return Parsed(None, errors)
     try:
-        _core.Robot(**robot)
+        _core.Robot(**robot, substrate=substrate_spec(substrate))
     except ValueError as error:
         message = str(error).splitlines()[0]
         return Parsed(None, {_target(message): message})
     settings = Settings(robot=robot, frequency=_linspace(texts, "frequency"), phase=_linspace(texts, "phase"),
-                        amplitude=numbers["A"], cycles=numbers["N"], method=method, texts=texts)
+                        amplitude=numbers["A"], cycles=numbers["N"], method=method, texts=texts,
+                        substrate=substrate)
     return Parsed(settings, {})
 
 
@@ -416,8 +458,11 @@ CASE_FIELDS = (
     ("peak_force", "peak motor force", "N", 1.0),
     ("peak_motor_power", "peak motor power", "W", 1.0),
     ("motor_work", "motor work", "J", 1.0),
+    ("z_max", "substrate depth z_max", "mm", 1e3),
     ("status", "status", "", None),
 )
+#: Rows that mean something on a substrate only (on rigid ground z_max is always 0): not shown there.
+SUBSTRATE_CASE_FIELDS = ("z_max",)
 
 
 @dataclass
@@ -450,8 +495,9 @@ def case_data(settings: Settings, frequency: float, phase: float) -> CaseData:
     result = _core.simulate(frequency, phase, amplitude=settings.amplitude, cycles=settings.cycles, robot=robot,
                             method=settings.method, trajectory=True)
     numbers = []
+    skipped = () if settings.on_substrate() else SUBSTRATE_CASE_FIELDS
     for attribute, label, unit, scale in CASE_FIELDS:
-        if hasattr(result, attribute):
+        if hasattr(result, attribute) and attribute not in skipped:
             value = getattr(result, attribute)
             numbers.append((attribute, label, unit, value, _shown(value, scale)))
     return CaseData(frequency=frequency, phase=phase, f0=robot.f0, amplitude=settings.amplitude,
@@ -466,20 +512,33 @@ def _axis_argument(settings: Settings, name: str) -> str:
 
 def sweep_command(settings: Settings, out: str = "map.parquet") -> str:
     """The ``liftoff sweep`` command line that computes this map's grid (the paper's robot only)."""
+    ground = ["--substrate", settings.substrate] if settings.on_substrate() else []
     parts = ["liftoff", "sweep",
              "--frequency", _axis_argument(settings, "frequency"),
              "--phase", _axis_argument(settings, "phase"),
              "--amplitude", repr(settings.amplitude),
              "--cycles", repr(settings.cycles),
+             *ground,
              "--method", settings.method,
              "--out", out]
     return " ".join(shlex.quote(p) for p in parts)
+
+
+def _substrate_code(substrate: Any) -> str:
+    """Python that builds `substrate`: its constructor with its parameters as given, and its e if set."""
+    arguments = dict(substrate.parameters)
+    if substrate.e is not None:
+        arguments["e"] = substrate.e
+    listed = ", ".join(f"{name}={value!r}" for name, value in arguments.items())
+    return f"liftoff.Substrate.{substrate.kind}({listed})"
 
 
 def python_snippet(settings: Settings) -> str:
     """Python that computes this map with any robot: liftoff.sweep on the same arrays."""
     t = settings.texts
     robot = ", ".join(f"{name}={settings.robot[name]!r}" for name in ROBOT_KNOBS)
+    if settings.on_substrate():
+        robot += f",\n                      substrate={_substrate_code(settings.make_substrate())}"
 
     def axis(name: str) -> str:
         return (f"np.linspace({number(t[f'{name}_start'])!r}, {number(t[f'{name}_stop'])!r}, "
