@@ -10,6 +10,7 @@ build/explore/ (not committed).
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -43,10 +44,11 @@ F = np.linspace(2.0, 30.0, 112)  # the page's default grid: f from 2 to 30 Hz, 1
 PHI = np.linspace(0.0, 2 * math.pi * 59 / 60, 60)  # ... and phi from 0 to 2 pi 59/60, 60 values
 
 
-def expected_map(robot: liftoff.Robot | None = None, frequency=F, phase=PHI, amplitude=0.004, cycles=1.0):
+def expected_map(robot: liftoff.Robot | None = None, frequency=F, phase=PHI, amplitude=0.004, cycles=1.0,
+                 method="exact"):
     """What the page must show: h_max [mm] as (phase, frequency), f/f0, phase, from liftoff.sweep."""
     robot = robot or liftoff.Robot()
-    df = liftoff.sweep(frequency, phase, amplitude=amplitude, cycles=cycles, robot=robot, method="exact",
+    df = liftoff.sweep(frequency, phase, amplitude=amplitude, cycles=cycles, robot=robot, method=method,
                        progress=False)
     z = df["h_max"].to_numpy().reshape(len(frequency), len(phase)).T * 1e3
     return {"x": (np.asarray(frequency) / robot.f0).tolist(), "y": np.asarray(phase).tolist(), "z": z.tolist()}
@@ -341,3 +343,33 @@ def test_download_gives_the_map_as_csv_and_the_command_reproduces_it(page, tmp_p
     assert cli.main(argv[1:argv.index("--out")] + ["--out", str(out), "--quiet"]) == 0
     again = pd.read_csv(out, index_col="case")
     pd.testing.assert_frame_equal(again, shown)
+
+
+def test_a_typed_ground_redraws_the_map_as_liftoff_sweep_on_it(page):
+    page.fill("#frequency_count", "4")  # a small grid: a map on a platform runs cvode
+    page.fill("#phase_count", "3")
+    frequency, phase = np.linspace(2.0, 30.0, 4), np.linspace(0.0, 2 * math.pi * 59 / 60, 3)
+    rigid = expected_map(frequency=frequency, phase=phase)
+    wait_for_map(page, rigid)
+    page.fill("#substrate", "compliant:m_s=1.178,k_s=5800")
+    page.press("#substrate", "Enter")  # the box applies on Enter (debounce), not on each key
+    page.wait_for_selector("#method-msg:has-text('the exact method has no closed forms on a compliant substrate')",
+                           timeout=UPDATE_TIMEOUT_MS)
+    assert page.inner_text("#substrate-msg") == ""
+    assert map_data(page)["z"] == rigid["z"]  # exact refused: the map keeps its last state
+    page.click("#method label:has-text('cvode')")
+    platform = liftoff.Robot(substrate=liftoff.Substrate.compliant(m_s=1.178, k_s=5800.0))
+    wait_for_map(page, expected_map(platform, frequency=frequency, phase=phase, method="cvode"))
+    assert page.inner_text("#method-msg") == "" and page.inner_text("#page-msg") == ""
+    assert " --substrate compliant:m_s=1.178,k_s=5800 --method cvode " in page.inner_text("#command")
+    # The selected jump follows the new map: the same cell, simulated on the platform.
+    page.wait_for_selector('#case-table td[data-field="z_max"]', timeout=UPDATE_TIMEOUT_MS)
+    f, phi = float(case_value(page, "frequency")), float(case_value(page, "phase"))
+    one = liftoff.simulate(f, phi, robot=platform, method="cvode", trajectory=True)  # as the page runs it
+    assert float(case_value(page, "h_max")) == one.h_max and float(case_value(page, "z_max")) == one.z_max
+    page.fill("#substrate", "compliant:m_s=1.178")
+    page.press("#substrate", "Enter")
+    with pytest.raises(argparse.ArgumentTypeError) as parser:
+        cli.substrate_spec("compliant:m_s=1.178")
+    page.wait_for_selector("#substrate-msg:has-text('needs k_s')", timeout=UPDATE_TIMEOUT_MS)
+    assert page.inner_text("#substrate-msg") == str(parser.value)
