@@ -52,7 +52,6 @@ CvodeSolver::CvodeSolver(const SolverOptions& options) : options_(options) {
 
 int CvodeSolver::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) noexcept {
   auto& s = *static_cast<CvodeSolver*>(self);
-  s.root_calls_ = 0;  // a step is being taken: any root search before it has ended
   const sunrealtype* yv = N_VGetArrayPointer(y);
   sunrealtype* dv = N_VGetArrayPointer(ydot);
   dv[0] = yv[1];
@@ -162,7 +161,6 @@ void CvodeSolver::restart(double t, State s) {
   yv[1] = cm_frame_ ? s.v + M.ma_m * (M.wave ? M.xa_dot(angle_) : M.xa_dot(t, true)) : s.v;
   sundials::check(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
   if (M.wave) CVodeSetInitStep(mem, 0.0);  // CVODE's own first step, unless a breakpoint sets one
-  root_calls_ = 0;
   // Exact ballistic steps would grow without bound; the guards x and v are sinusoids of
   // frequency f there, so a step of at most 1/16 of a period sees each of their crossings (for
   // another waveform its guard_interval).
@@ -275,6 +273,7 @@ void CvodeSolver::run(const Model& model, JumpResult& out) {
       break;
     }
     const double tstop = phase_.running ? piece_end() : t_limit_;
+    root_calls_ = 0;  // one step and one root search per call: the root budget is per call
     const int flag = CVode(mem_.get(), tstop, y_.get(), &t, CV_ONE_STEP);
     if (flag < 0) {
       const CaseStop stop = failed_step(flag, root_search_cut_, error_, options_);

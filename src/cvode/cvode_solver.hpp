@@ -63,7 +63,7 @@ class CvodeSolver {
   // CVODE calls rhs and roots at one time several times over (the fixed-point iterations, the
   // root check after a step), and one sine and cosine of the forcing angle serve them all.
   mutable ForcingAngle angle_;
-  long root_calls_ = 0;           // root evaluations since the last right-hand side (one root search)
+  long root_calls_ = 0;           // root evaluations in the current CVode call (one root search)
   bool root_search_cut_ = false;  // a root search ran past kMaxRootSearch and failed the step
 };
 

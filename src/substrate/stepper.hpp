@@ -57,44 +57,29 @@ struct Stepper {
     sundials::check(erk ? ERKStepGetDky(mem, t, 0, out) : CVodeGetDky(mem, t, 0, out), "GetDky");
   }
   /// The integrator's own time (the last step's end).
-  double current_time() const {
-    double t = 0.0;
-    erk ? ERKStepGetCurrentTime(mem, &t) : CVodeGetCurrentTime(mem, &t);
-    return t;
-  }
+  double current_time() const { return read<double>(ERKStepGetCurrentTime, CVodeGetCurrentTime); }
   /// The last step's size.
-  double last_step() const {
-    double h = 0.0;
-    erk ? ERKStepGetLastStep(mem, &h) : CVodeGetLastStep(mem, &h);
-    return h;
-  }
+  double last_step() const { return read<double>(ERKStepGetLastStep, CVodeGetLastStep); }
   /// Steps since the last restart.
-  long steps() const {
-    long n = 0;
-    erk ? ERKStepGetNumSteps(mem, &n) : CVodeGetNumSteps(mem, &n);
-    return n;
-  }
+  long steps() const { return read<long>(ERKStepGetNumSteps, CVodeGetNumSteps); }
   /// Right-hand side evaluations since the last restart.
-  long rhs_evals() const {
-    long n = 0;
-    if (erk) {
-      ERKStepGetNumRhsEvals(mem, &n);
-    } else {
-      CVodeGetNumRhsEvals(mem, &n);
-    }
-    return n;
-  }
+  long rhs_evals() const { return read<long>(ERKStepGetNumRhsEvals, CVodeGetNumRhsEvals); }
   /// Root function evaluations since the last restart.
-  long root_evals() const {
-    long n = 0;
-    erk ? ERKStepGetNumGEvals(mem, &n) : CVodeGetNumGEvals(mem, &n);
-    return n;
-  }
+  long root_evals() const { return read<long>(ERKStepGetNumGEvals, CVodeGetNumGEvals); }
   /// The name of a return flag ("CV_TOO_MUCH_ACC", "ARK_TOO_MUCH_ACC").
   std::string flag_name(int flag) const {
     if (!erk) return sundials::flag_name(flag);
     const std::unique_ptr<char, void (*)(void*)> name(ERKStepGetReturnFlagName(flag), std::free);
     return name ? std::string(name.get()) : "ARK flag " + std::to_string(flag);
+  }
+
+ private:
+  // One of the integrator's counters or times, through ERKStep's getter or CVODE's.
+  template <class T>
+  T read(int (*erk_get)(void*, T*), int (*cvode_get)(void*, T*)) const {
+    T value{};
+    erk ? erk_get(mem, &value) : cvode_get(mem, &value);
+    return value;
   }
 };
 
